@@ -188,3 +188,12 @@ bridge_name:
 # has no joint after it, so its extension changes geometry only.
 extendable: [mcp_joint, dip, fingertip, thumb_dip, thumb_fingertip]
 
+# Side (abduction) joints: the rest flex the fingers. The real LEAP API runs them at 0.75x gains.
+side_joints: ["0", "4", "8"]
+
+# Canonical in-palm cube grasp by motor id (rad), the centre of the grasp-cache search (noise is added).
+# GET-Zero's LEAP canonical pose, read in this description's joint conventions, does not hold the
+# cube between the fingertips (the fingers splay past it); this pose, from an FK search on the same
+# kinematics, curls the fingers around a 7.5 cm cube resting on the palm. Removed joints drop out.
+grasp_pose: {"1": 0.3, "0": 0.0, "2": 1.58, "3": 0.71, "5": 0.3, "4": 0.0, "6": 1.58, "7": 0.71,
+             "9": 0.3, "8": 0.0, "10": 1.58, "11": 0.71, "12": 0.057, "13": 1.073, "14": 1.228, "15": 1.35}

@@ -4,4 +4,12 @@ Pipeline, data flowing one way: ``hand_configs/`` -> ``hands`` -> ``sim`` -> ``e
 ``datasets`` -> ``policies`` -> ``eval`` / ``robots``. A stage never imports a later one.
 """
 
+import os
+import sys
+
+# Offscreen rendering (hand pictures, env videos) on headless Linux goes through EGL; MuJoCo reads
+# this when it is first imported, so it is set here, before any stage imports mujoco.
+if sys.platform.startswith("linux") and "DISPLAY" not in os.environ:
+    os.environ.setdefault("MUJOCO_GL", "egl")
+
 __version__ = "0.1.0"

@@ -159,10 +159,58 @@ def cmd_bench_sim(args) -> None:
     if args.json:
         print(json.dumps(result))
         return
-    print(f"hand {result['hand']} ({result['physics']} physics, {result['contacts']} contacts at rest): "
+    print(f"hand {result['hand']} ({result['physics']} physics, cube held, {result['contacts']} contacts): "
           f"raw mj_step {result['raw_steps_per_s']:.0f}/s, {result['substeps']} substeps per control step")
     for run in result["runs"]:
         print(f"  {run['envs']:>5} envs x {run['threads']} thread(s): {run['control_steps_per_s']:>9.0f} control steps/s  ratio {run['ratio']:.2f}")
+
+
+def cmd_grasps(args) -> None:
+    from lerobot_get.sim.grasps import GraspSearch, cache_path, generate_grasps, save_grasps
+
+    if args.attempts < 1:
+        raise HandError(f"--attempts must be >= 1, got {args.attempts}")
+    results = []
+    for hand_id in _hand_ids(args.ids):
+        hand = get_hand(hand_id)
+        search = GraspSearch(attempts=args.attempts, seed=args.seed)
+        path = cache_path(hand, args.physics, search)
+        if path.exists() and not args.force:
+            results.append({"hand": hand.id, "physics": args.physics, "path": str(path), "cached": True})
+        else:
+            grasps, stats = generate_grasps(hand, args.physics, search, threads=args.threads)
+            results.append(stats | {"path": str(save_grasps(grasps, path)), "cached": False})
+        r = results[-1]
+        if not args.json:
+            kept = f"kept {r['kept']} of {args.attempts} per cube scale in {r['seconds']} s" if "kept" in r else "already cached"
+            print(f"hand {hand.id} ({args.physics}): {kept} -> {r['path']}")
+    if args.json:
+        print(json.dumps(results if len(results) > 1 else results[0]))
+
+
+def _policy_factory(spec: str):
+    from lerobot_get.sim.evaluate import BASELINES
+
+    if spec in BASELINES:
+        return BASELINES[spec]
+    raise HandError(f"unknown --policy {spec!r}: choose {', '.join(BASELINES)} (expert checkpoints arrive with the experts stage)")
+
+
+def cmd_eval(args) -> None:
+    from lerobot_get.sim.evaluate import evaluate
+
+    if args.envs < 1 or args.steps <= 3:
+        raise HandError(f"--envs must be >= 1 and --steps > 3, got envs {args.envs}, steps {args.steps}")
+    hand = get_hand(args.hand)
+    result = evaluate(hand, _policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
+                      physics=args.physics, threads=args.threads, progress=not args.json)
+    result["policy"] = args.policy
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"hand {result['hand']}, policy {args.policy}, {args.physics} physics: {result['deg_per_s']:.2f} deg/s, "
+          f"{result['drops_per_min']:.2f} drops/min ({args.envs} envs x {args.steps} steps, seed {args.seed}, "
+          f"{result['divergences']} divergences)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -216,6 +264,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--physics", choices=["fast", "strict"], default="fast")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_sim)
+
+    sim = sub.add_parser("sim", help="the cube-rotation simulator: grasp caches")
+    ss = sim.add_subparsers(dest="command", required=True)
+    p = ss.add_parser("grasps", help="make (or find) the grasp cache episodes start from")
+    p.add_argument("ids", nargs="+", metavar="ID", help="hand ids or names, or 'all'")
+    p.add_argument("--physics", choices=["fast", "strict"], default="fast")
+    p.add_argument("--attempts", type=int, default=256, help="grasp attempts per cube scale (5 scales)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--force", action="store_true", help="rebuild even if cached")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_grasps)
+
+    p = sub.add_parser("eval", help="the paper's metric: cube yaw rate (deg/s) and drops/min")
+    p.add_argument("--hand", required=True)
+    p.add_argument("--policy", required=True, help="zero | gait")
+    p.add_argument("--envs", type=int, default=100)
+    p.add_argument("--steps", type=int, default=500)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--physics", choices=["fast", "strict"], default="fast")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_eval)
     return parser
 
 

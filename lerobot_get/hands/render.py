@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import io
-import os
 from pathlib import Path
 
+import mujoco
 import numpy as np
 from PIL import Image
 
-os.environ.setdefault("MUJOCO_GL", "egl")
-import mujoco  # noqa: E402  (MUJOCO_GL must be set before the first import)
-
-from lerobot_get.hands.files import write_atomic  # noqa: E402
-from lerobot_get.hands.mjcf import build_spec  # noqa: E402
-from lerobot_get.hands.spec import Hand  # noqa: E402
+from lerobot_get.hands.files import write_atomic
+from lerobot_get.hands.mjcf import build_spec
+from lerobot_get.hands.spec import Hand
 
 
 def render_hand(hand: Hand, q: np.ndarray | None = None, width: int = 640, height: int = 480) -> np.ndarray:

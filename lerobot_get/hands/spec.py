@@ -112,6 +112,18 @@ class Hand:
     def upper(self) -> np.ndarray:
         return np.array([j.upper for j in self.joints])
 
+    @property
+    def grasp_pose(self) -> np.ndarray:
+        """The canonical in-palm cube grasp for the joints present, clipped to their limits."""
+        pose = base_hand().grasp_pose
+        return np.clip([pose[j.name] for j in self.joints], self.lower, self.upper)
+
+    @property
+    def flexion_mask(self) -> np.ndarray:
+        """1 for joints that curl a finger towards the palm, 0 for side (abduction) joints."""
+        side = base_hand().side_joints
+        return np.array([0.0 if j.name in side else 1.0 for j in self.joints])
+
     def to_dict(self) -> dict:
         """A plain, JSON-able description from which :meth:`from_dict` rebuilds the same hand."""
         return {
@@ -215,6 +227,8 @@ class BaseHand:
     extendable: tuple[str, ...]
     extended_rgba: tuple[float, ...]
     tip_rgba: tuple[float, ...]
+    grasp_pose: dict[str, float]
+    side_joints: tuple[str, ...]
 
     def finger_of_joint(self, name: str) -> str:
         for f, cfg in self.fingers.items():
@@ -280,6 +294,8 @@ def base_hand() -> BaseHand:
         extendable=tuple(raw["extendable"]),
         extended_rgba=tuple(raw["extended_rgba"]),
         tip_rgba=tuple(raw["tip_rgba"]),
+        grasp_pose={str(k): float(v) for k, v in raw["grasp_pose"].items()},
+        side_joints=tuple(str(j) for j in raw["side_joints"]),
     )
 
 

@@ -1,5 +1,13 @@
-"""MuJoCo in-hand cube rotation: the scene (hand + cube), physics settings, batched stepping, benchmark.
+"""MuJoCo in-hand cube rotation: scene, batched stepping, the GET-Zero task, grasp cache, metric, envs.
 
-Depends only on ``lerobot_get.hands``. (Work in progress: task, rewards, grasp cache and the
-gymnasium/LeRobot envs land with the simulator issue.)
+Depends only on ``lerobot_get.hands``. ``scene`` builds hand + cube, ``batch`` steps many envs with
+``mujoco.rollout``, ``task`` is the vectorised task (actions, observations, reward, resets),
+``grasps`` the per-hand start states, ``evaluate`` the deg/s metric and baselines, ``gym_env`` /
+``lerobot_env`` the gymnasium and LeRobot views, ``bench`` the throughput benchmark.
 """
+
+import gymnasium as gym
+
+if "lerobot_get/LeapCubeRotate-v0" not in gym.registry:
+    gym.register(id="lerobot_get/LeapCubeRotate-v0", entry_point="lerobot_get.sim.gym_env:LeapCubeRotateEnv",
+                 max_episode_steps=400)

@@ -55,11 +55,16 @@ def build_scene(hand: Hand, physics: str = "fast") -> mujoco.MjSpec:
     centre = data.geom_xpos[palm_geoms, :2].mean(axis=0)
 
     cube = spec.worldbody.add_body(name="cube", pos=[centre[0], centre[1], top + CUBE_SIZE / 2 + 0.002])
+    cube.simple = 0  # its centre of mass is randomised per episode, away from the geometric centre
     cube.add_freejoint(name="cube")
     # priority 1: the cube's friction is used in every hand contact (MuJoCo otherwise takes the max
     # of the two geoms), so the randomised cube friction is the contact friction.
     cube.add_geom(name="cube", type=mujoco.mjtGeom.mjGEOM_BOX, size=[CUBE_SIZE / 2] * 3, mass=CUBE_MASS,
                   friction=[1.0, 0.005, 0.0001], priority=1, rgba=[0.2, 0.45, 0.85, 1.0])
+    # Lights for env videos (no effect on physics).
+    spec.worldbody.add_light(pos=[0.0, -0.3, 1.2], dir=[0.0, 0.25, -1.0], diffuse=[0.8, 0.8, 0.8])
+    spec.worldbody.add_light(pos=[0.3, 0.3, 1.0], dir=[-0.3, -0.3, -1.0], diffuse=[0.4, 0.4, 0.4])
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     return spec
 
 

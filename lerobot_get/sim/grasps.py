@@ -1,0 +1,134 @@
+"""Per-hand grasp cache: stable in-palm cube grasps that episodes start from (GET-Zero's protocol).
+
+For each cube-scale bucket: canonical pose + U(±0.25) rad, a cube of that scale on the palm with a
+random yaw, the PD targets held (slightly closed) for 50 control steps; a grasp is kept when nothing diverged, the cube
+is still in the hand, and at least two fingertips touch it. Cached on disk by a hash of the scene.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from lerobot_get.hands.errors import HandError
+from lerobot_get.hands.files import write_atomic
+from lerobot_get.hands.spec import Hand
+from lerobot_get.paths import user_home
+from lerobot_get.sim.batch import BatchSim
+from lerobot_get.sim.scene import CUBE_MASS, CUBE_SIZE, PHYSICS, build_scene
+from lerobot_get.sim.task import SCALE_BUCKETS
+
+FINGERTIP_KINDS = ("fingertip", "thumb_fingertip")
+
+
+@dataclass(frozen=True)
+class GraspSearch:
+    attempts: int = 256  # per scale bucket
+    noise: float = 0.25  # rad, uniform around the canonical pose
+    closure: float = 0.3  # rad the flexion targets are held beyond the sampled pose while settling
+    hold_steps: int = 50  # control steps the grasp must survive
+    min_fingertips: int = 2
+    max_sink: float = 0.02  # m the cube may sink below its resting height and still count as held
+    seed: int = 0
+
+
+def cache_path(hand: Hand, physics: str, search: GraspSearch) -> Path:
+    scene = build_scene(hand, physics).to_xml()
+    key = hashlib.sha1((scene + json.dumps(asdict(search), sort_keys=True)).encode()).hexdigest()[:12]
+    return user_home() / "grasps" / f"{hand.id}-{physics}-{key}.npz"
+
+
+def load_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = GraspSearch(), threads: int = 2,
+                progress: bool = True) -> dict[float, np.ndarray]:
+    """The hand's grasp cache, made (and saved) on first use."""
+    path = cache_path(hand, physics, search)
+    if path.exists():
+        try:
+            with np.load(path) as f:
+                return {s: f[_key(s)] for s in SCALE_BUCKETS}
+        except (OSError, KeyError, ValueError) as e:
+            raise HandError(f"grasp cache {path} is unreadable ({e}); delete it to rebuild") from None
+    grasps, _ = generate_grasps(hand, physics, search, threads, progress)
+    save_grasps(grasps, path)
+    return grasps
+
+
+def save_grasps(grasps: dict[float, np.ndarray], path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
+    np.savez(buffer, **{_key(s): g for s, g in grasps.items()})
+    write_atomic(path, buffer.getvalue())
+    return path
+
+
+def _key(scale: float) -> str:
+    return f"scale_{scale:.2f}"
+
+
+def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = GraspSearch(), threads: int = 2,
+                    progress: bool = True) -> tuple[dict[float, np.ndarray], dict]:
+    """Search grasps for every scale bucket; returns ({scale: (k, dof + 7) [q, cube xyz, cube quat wxyz]}, stats)."""
+    t0 = time.perf_counter()
+    model = build_scene(hand, physics).compile()
+    n = search.attempts * len(SCALE_BUCKETS)
+    sim = BatchSim(model, n, threads)
+    rng = np.random.default_rng(search.seed)
+    scales = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(n)])
+    for i, s in enumerate(scales):
+        sim.set_cube(i, s, CUBE_MASS, 1.0, np.zeros(3))
+
+    m = model
+    q_index = np.array([m.jnt_qposadr[m.joint(j).id] for j in hand.joint_names]) + sim.qpos.start
+    cube_adr = sim.qpos.start + m.jnt_qposadr[m.joint("cube").id]
+    rest = m.qpos0[cube_adr - 1 : cube_adr + 2].copy()  # qpos0 has no time entry: shift by one
+    q0 = np.clip(hand.grasp_pose + rng.uniform(-search.noise, search.noise, (n, hand.dof)), hand.lower, hand.upper)
+    yaw = rng.uniform(-np.pi / 4, np.pi / 4, n)
+    state = sim.state
+    state[:, q_index] = q0
+    state[:, cube_adr : cube_adr + 3] = rest
+    state[:, cube_adr + 2] += CUBE_SIZE / 2 * (scales - 1)  # bigger cubes start higher, resting on the palm
+    state[:, cube_adr + 3 : cube_adr + 7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
+
+    # Deviation from GET-Zero (measured): holding the targets at the sampled pose leaves most fingertips
+    # a hair off the cube (hand 139: 10% kept); closing the flexion joints a little further while the
+    # grasp settles puts them on it (40-65%). Episodes then start with the targets at the settled angles.
+    targets = np.clip(q0 + search.closure * hand.flexion_mask, hand.lower, hand.upper)
+    substeps = PHYSICS[physics].substeps
+    alive = np.ones(n, dtype=bool)
+    for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step", disable=not progress, leave=False):
+        t_before = state[:, 0].copy()
+        sim.step(targets, None, substeps)
+        alive &= np.isfinite(state).all(axis=1) & (state[:, 0] > t_before)
+        alive &= np.abs(state[:, sim.qvel]).max(axis=1) < 100
+    cube_z = state[:, cube_adr + 2]
+    alive &= cube_z > rest[2] + CUBE_SIZE / 2 * (scales - 1) - search.max_sink
+
+    fingertips = {m.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
+    need = min(search.min_fingertips, len(fingertips))
+    cube_body = m.body("cube").id
+    for i in np.flatnonzero(alive):
+        data = sim.forward(i)
+        touching = set()
+        for c in range(data.ncon):
+            b1, b2 = m.geom_bodyid[data.contact.geom1[c]], m.geom_bodyid[data.contact.geom2[c]]
+            if cube_body in (b1, b2):
+                touching.add(b2 if b1 == cube_body else b1)
+        alive[i] = len(touching & fingertips) >= need
+
+    rows = np.concatenate([state[:, q_index], state[:, cube_adr : cube_adr + 7]], axis=1)
+    grasps = {s: rows[alive & (scales == s)] for s in SCALE_BUCKETS}
+    sim.close()
+    empty = [s for s, g in grasps.items() if len(g) == 0]
+    if empty:
+        raise HandError(f"hand {hand.id}: no stable grasp found for cube scale {empty[0]} in {search.attempts} "
+                        f"attempts (canonical pose + U(±{search.noise}) rad, >= {need} fingertips on the cube)")
+    stats = {"hand": hand.id, "physics": physics, "attempts_per_scale": search.attempts,
+             "kept": {f"{s:.2f}": len(g) for s, g in grasps.items()}, "seconds": round(time.perf_counter() - t0, 2)}
+    return grasps, stats

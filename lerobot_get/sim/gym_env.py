@@ -1,0 +1,103 @@
+"""A single-env gymnasium view of the task (``lerobot_get/LeapCubeRotate-v0``), in the shared schema.
+
+Observations and actions use 16 fixed slots, one per LEAP motor id ("0".."15"), so every hand
+variant has the same spaces; ``joint_mask`` says which slots the hand has. The schema is the one the
+demonstration datasets record (keys become ``observation.<key>`` in LeRobot; ``agent_pos`` becomes
+``observation.state``).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+
+from lerobot_get.hands import get_hand
+from lerobot_get.hands.spec import MOTOR_IDS, Hand
+from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.scene import CONTROL_DT
+from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
+
+SLOTS = len(MOTOR_IDS)
+TASK_DESCRIPTION = "Rotate the cube counter-clockwise about the vertical axis with the fingers."
+
+
+def slot_index(hand: Hand) -> np.ndarray:
+    """Slot (motor id) of each of the hand's joints, in the hand's joint order."""
+    return np.array([MOTOR_IDS.index(j) for j in hand.joint_names])
+
+
+class LeapCubeRotateEnv(gym.Env):
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
+
+    def __init__(self, hand: str = "001", physics: str = "fast", randomize: bool = True, pushes: bool = False,
+                 episode_steps: int = 400, render_mode: str | None = None, width: int = 320, height: int = 240):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.hand = get_hand(hand)
+        self.config = TaskConfig(physics=physics, episode_steps=episode_steps,
+                                 randomization=Randomization(enabled=randomize, pushes=pushes))
+        self.render_mode, self.width, self.height = render_mode, width, height
+        self.task_description = self.task = TASK_DESCRIPTION
+        self.slots = slot_index(self.hand)
+        self.joint_mask = np.zeros(SLOTS, dtype=np.float32)
+        self.joint_mask[self.slots] = 1.0
+        box = lambda n, lim=np.inf: gym.spaces.Box(-lim, lim, (n,), dtype=np.float32)  # noqa: E731
+        self.observation_space = gym.spaces.Dict({"agent_pos": box(SLOTS), "pd_target": box(SLOTS),
+                                                  "phase": box(2, 1.0), "joint_mask": box(SLOTS, 1.0)})
+        self.action_space = box(SLOTS, 1.0)
+        self._task: CubeRotation | None = None  # built on first reset (async workers fork before)
+        self._renderer = None
+
+    def _make_task(self, seed: int) -> CubeRotation:
+        grasps = load_grasps(self.hand, self.config.physics, threads=1, progress=False)
+        return CubeRotation(self.hand, grasps, 1, self.config, seed=seed, threads=1, auto_reset=False)
+
+    def _obs(self) -> dict[str, np.ndarray]:
+        task = self._task
+        q, target = np.zeros(SLOTS, dtype=np.float32), np.zeros(SLOTS, dtype=np.float32)
+        q[self.slots], target[self.slots] = task.q[0], task.target[0]
+        return {"agent_pos": q, "pd_target": target, "phase": task.phase[0].astype(np.float32),
+                "joint_mask": self.joint_mask.copy()}
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        if self._task is None:
+            self._task = self._make_task(int(self.np_random.integers(2**31)))
+        elif seed is not None:
+            self._task.rng = np.random.default_rng(seed)
+        self._task.reset()
+        return self._obs(), {"is_success": False}
+
+    def step(self, action):
+        action = np.asarray(action, dtype=np.float64).reshape(-1)
+        if action.shape != (SLOTS,):
+            raise ValueError(f"action must have {SLOTS} values (one per motor id), got shape {action.shape}")
+        _, reward, terminated, truncated, info = self._task.step(action[self.slots][None])
+        out = {"is_success": bool(info["is_success"][0]), "yaw_rate": float(self._task.yaw_rate[0]),
+               "dropped": bool(info["dropped"][0]), "diverged": bool(info["diverged"][0])}
+        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        import mujoco
+
+        if self._renderer is None:
+            model = self._task.model
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
+            self._renderer = mujoco.Renderer(model, self.height, self.width)
+            self._camera = mujoco.MjvCamera()
+            self._camera.distance, self._camera.azimuth, self._camera.elevation = 0.4, 150.0, -40.0
+        data = self._task.sim.forward(0)
+        self._camera.lookat[:] = self._task.palm_pos + np.array([0.0, 0.0, 0.06])
+        self._renderer.update_scene(data, self._camera)
+        return self._renderer.render().copy()
+
+    def close(self):
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._task is not None:
+            self._task.close()
+            self._task = None

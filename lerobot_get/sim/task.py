@@ -1,0 +1,276 @@
+"""GET-Zero's in-hand cube z-rotation task over a batch of envs: actions, observations, reward, resets.
+
+Everything per control step is numpy over the env axis; only the envs being reset loop (to give their
+cube its randomised size, mass and friction).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from lerobot_get.hands.spec import Hand
+from lerobot_get.sim.batch import BatchSim
+from lerobot_get.sim.scene import CONTROL_DT, PHYSICS, build_scene
+
+ACTION_SCALE = 1 / 24  # rad of PD-target change per unit action per control step (GET-Zero, LEAP)
+SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
+SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)
+
+
+@dataclass
+class RewardWeights:
+    """r = yaw_rate·clip(Δyaw/dt) + drop·[dropped] + cube_linvel·|v|₁ + pose·Σ(q−q₀)² + torque·Στ².
+
+    Every term is bounded: the yaw rate by its clip, |v|₁ by ``cube_linvel_cap``, the pose term by
+    the joint limits and the torque term by the actuators' force range.
+    """
+
+    yaw_rate: float = 1.25
+    yaw_rate_clip: float = 0.25  # rad/s
+    drop: float = -10.0
+    cube_linvel: float = -0.3
+    cube_linvel_cap: float = 1.0  # m/s, on |v|₁
+    pose: float = -0.1
+    torque: float = -0.1
+
+
+@dataclass
+class Randomization:
+    """Per-episode cube randomisation (GET-Zero), and the training-only random pushes on the cube."""
+
+    enabled: bool = True
+    scale_jitter: float = 0.025  # ± around the env's bucket scale
+    mass: tuple[float, float] = (0.01, 0.25)  # kg
+    friction: tuple[float, float] = (0.3, 3.0)
+    com: float = 0.01  # m, ± per axis
+    pushes: bool = False
+    push_probability: float = 0.25  # per control step
+    push_scale: float = 10.0  # force ~ N(0, 1)·mass·push_scale, per axis
+    push_decay: float = 0.9  # per push_decay_interval
+    push_decay_interval: float = 0.08  # s
+
+
+@dataclass
+class TaskConfig:
+    physics: str = "fast"
+    episode_steps: int = 400  # 20 s at 20 Hz
+    history: int = 3  # control steps stacked in the expert observation
+    phase_period: float = 2.0  # s
+    drop_height: float = 0.4  # world z of the cube centre below which it counts as dropped (palm at 0.5)
+    max_qvel: float = 100.0  # |qvel| beyond this is a blow-up
+    max_cube_distance: float = 1.0  # m from the palm: a blow-up
+    reward: RewardWeights = field(default_factory=RewardWeights)
+    randomization: Randomization = field(default_factory=Randomization)
+
+
+class CubeRotation:
+    """``num_envs`` envs of one hand rotating a cube about world z (positive = counter-clockwise).
+
+    ``step(action)`` takes actions in [-1, 1] per present joint (motor-id order) and, by default,
+    resets finished envs in the same step: the observation it returns is then the new episode's first.
+    """
+
+    def __init__(self, hand: Hand, grasps: dict[float, np.ndarray], num_envs: int, config: TaskConfig | None = None,
+                 seed: int = 0, threads: int = 2, auto_reset: bool = True):
+        self.hand = hand
+        self.config = config or TaskConfig()
+        self.num_envs = num_envs
+        self.auto_reset = auto_reset
+        self.rng = np.random.default_rng(seed)
+        self.model = build_scene(hand, self.config.physics).compile()
+        self.sim = BatchSim(self.model, num_envs, threads)
+        self.substeps = PHYSICS[self.config.physics].substeps
+        m = self.model
+        self.dof = hand.dof
+        self.lower, self.upper = hand.lower, hand.upper
+        self.q_index = np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]) + self.sim.qpos.start
+        self.qd_index = np.array([m.jnt_dofadr[m.joint(n).id] for n in hand.joint_names]) + self.sim.qvel.start
+        cube_joint = m.joint("cube").id
+        self.cube_pos_index = self.sim.qpos.start + m.jnt_qposadr[cube_joint] + np.arange(3)
+        self.cube_quat_index = self.sim.qpos.start + m.jnt_qposadr[cube_joint] + 3 + np.arange(4)
+        self.cube_vel_index = self.sim.qvel.start + m.jnt_dofadr[cube_joint] + np.arange(6)  # lin (world), ang (local)
+        actuators = [m.actuator(n).id for n in hand.joint_names]
+        self.kp = m.actuator_gainprm[actuators, 0]
+        self.kv = -m.actuator_biasprm[actuators, 2]
+        self.torque_limit = m.actuator_forcerange[actuators, 1]
+        data = mujoco.MjData(m)
+        mujoco.mj_forward(m, data)
+        self.palm_pos = data.body(hand.base_link).xpos.copy()
+
+        self.grasps = {s: np.asarray(grasps[s]) for s in SCALE_BUCKETS}
+        width = hand.dof + 7
+        for s, g in self.grasps.items():
+            if g.ndim != 2 or g.shape[1] != width or len(g) == 0:
+                raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, got {g.shape}")
+        self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(num_envs)])
+
+        n = num_envs
+        self.target = np.zeros((n, self.dof))
+        self.q_init = np.zeros((n, self.dof))
+        self.progress = np.zeros(n, dtype=np.int64)
+        self.history = np.zeros((n, self.config.history, 2 * self.dof + 2))
+        self.cube_quat_prev = np.zeros((n, 4))
+        self.cube_force = np.zeros((n, 3))
+        self.cube_scale = np.ones(n)
+        self.cube_mass = np.zeros(n)
+        self.cube_friction = np.zeros(n)
+        self.yaw_rate = np.zeros(n)
+        self.torque = np.zeros((n, self.dof))
+        self.episode_yaw = np.zeros(n)  # rad, counted steps only
+        self.episode_return = np.zeros(n)
+        self.divergences = 0
+        self.reset()
+
+    # --- observations -------------------------------------------------------------------------
+    @property
+    def q(self) -> np.ndarray:
+        return self.sim.state[:, self.q_index]
+
+    @property
+    def qd(self) -> np.ndarray:
+        return self.sim.state[:, self.qd_index]
+
+    @property
+    def cube_pos(self) -> np.ndarray:
+        return self.sim.state[:, self.cube_pos_index]
+
+    @property
+    def cube_quat(self) -> np.ndarray:
+        return self.sim.state[:, self.cube_quat_index]
+
+    @property
+    def phase(self) -> np.ndarray:
+        angle = 2 * np.pi * self.progress * CONTROL_DT / self.config.phase_period
+        return np.stack([np.sin(angle), np.cos(angle)], axis=1)
+
+    def q_normalized(self) -> np.ndarray:
+        return 2 * (self.q - self.lower) / (self.upper - self.lower) - 1
+
+    def _frame(self) -> np.ndarray:
+        return np.concatenate([self.q_normalized(), self.target, self.phase], axis=1)
+
+    def observation(self) -> np.ndarray:
+        """Expert observation (envs, history·(2·dof+2)): oldest step first, each [q in [-1,1], target rad, sin, cos]."""
+        return self.history.reshape(self.num_envs, -1).copy()
+
+    def critic_observation(self) -> np.ndarray:
+        """Privileged critic input: the expert observation plus cube state, joint velocities and cube parameters."""
+        vel = self.sim.state[:, self.cube_vel_index]
+        return np.concatenate([
+            self.observation(), self.cube_pos - self.palm_pos, self.cube_quat, np.clip(vel, -10, 10),
+            np.clip(self.qd, -20, 20), self.torque, self.yaw_rate[:, None],
+            np.stack([self.cube_scale, self.cube_mass, self.cube_friction], axis=1),
+        ], axis=1)
+
+    # --- stepping -----------------------------------------------------------------------------
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        """One control step. Returns (obs, reward, terminated, truncated, info); info holds per-env arrays."""
+        cfg, rand = self.config, self.config.randomization
+        action = np.asarray(action, dtype=np.float64)
+        if action.shape != (self.num_envs, self.dof):
+            raise ValueError(f"action must have shape ({self.num_envs}, {self.dof}), got {action.shape}")
+        action = np.clip(np.nan_to_num(action, nan=0.0), -1.0, 1.0)
+        self.target = np.clip(self.target + action * ACTION_SCALE, self.lower, self.upper)
+        if rand.enabled and rand.pushes:
+            self.cube_force *= rand.push_decay ** (CONTROL_DT / rand.push_decay_interval)
+            push = self.rng.random(self.num_envs) < rand.push_probability
+            fresh = self.rng.standard_normal((self.num_envs, 3)) * (self.cube_mass * rand.push_scale)[:, None]
+            self.cube_force[push] = fresh[push]
+        time_before = self.sim.state[:, 0].copy()
+        self.sim.step(self.target, self.cube_force, self.substeps)
+        self.progress += 1
+
+        state = self.sim.state
+        # mj_step resets an unstable MjData to its initial state: time falling behind gives it away.
+        expected_time = time_before + self.substeps * self.model.opt.timestep
+        diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
+                    | (np.abs(state[:, self.sim.qvel]) > cfg.max_qvel).any(axis=1)
+                    | (np.linalg.norm(self.cube_pos - self.palm_pos, axis=1) > cfg.max_cube_distance))
+        if diverged.any():
+            state[diverged] = np.nan_to_num(state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
+
+        quat = self.cube_quat
+        self.yaw_rate = np.where(diverged, 0.0, yaw_delta(self.cube_quat_prev, quat) / CONTROL_DT)
+        self.cube_quat_prev = quat.copy()
+        q, qd = self.q, self.qd
+        self.torque = np.clip(self.kp * (self.target - q) - self.kv * qd, -self.torque_limit, self.torque_limit)
+        dropped = (self.cube_pos[:, 2] < cfg.drop_height) & ~diverged
+        terms = self.reward_terms(self.yaw_rate, dropped | diverged, state[:, self.cube_vel_index[:3]], q, self.torque)
+        reward = np.where(diverged, cfg.reward.drop, sum(terms.values()))
+
+        counted = self.progress > SKIP_AFTER_RESET
+        yaw_step = np.where(counted & ~diverged, self.yaw_rate * CONTROL_DT, 0.0)
+        self.episode_yaw += yaw_step
+        self.episode_return += reward
+        terminated = dropped | diverged
+        truncated = (self.progress >= cfg.episode_steps) & ~terminated
+        self.divergences += int(diverged.sum())
+        info = {"yaw_step": yaw_step, "dropped": dropped, "diverged": diverged, "terms": terms,
+                "is_success": self.episode_yaw >= 2 * np.pi, "episode_yaw": self.episode_yaw.copy(),
+                "episode_return": self.episode_return.copy(), "episode_length": self.progress.copy()}
+        self.history = np.concatenate([self.history[:, 1:], self._frame()[:, None]], axis=1)
+        done = terminated | truncated
+        if self.auto_reset and done.any():
+            self.reset(np.flatnonzero(done))
+        return self.observation(), reward, terminated, truncated, info
+
+    def reward_terms(self, yaw_rate, dropped, cube_linvel, q, torque) -> dict[str, np.ndarray]:
+        w = self.config.reward
+        return {
+            "yaw_rate": w.yaw_rate * np.clip(yaw_rate, -w.yaw_rate_clip, w.yaw_rate_clip),
+            "drop": w.drop * dropped.astype(np.float64),
+            "cube_linvel": w.cube_linvel * np.minimum(np.abs(cube_linvel).sum(axis=1), w.cube_linvel_cap),
+            "pose": w.pose * ((q - self.q_init) ** 2).sum(axis=1),
+            "torque": w.torque * (torque**2).sum(axis=1),
+        }
+
+    # --- resets -------------------------------------------------------------------------------
+    def reset(self, envs: np.ndarray | None = None) -> np.ndarray:
+        """Start new episodes in ``envs`` (all by default) from grasp-cache states; returns the observation."""
+        envs = np.arange(self.num_envs) if envs is None else np.asarray(envs, dtype=np.int64)
+        rand = self.config.randomization
+        for i in envs:
+            bucket = self.bucket[i]
+            if rand.enabled:
+                scale = bucket + self.rng.uniform(-rand.scale_jitter, rand.scale_jitter)
+                mass = self.rng.uniform(*rand.mass)
+                friction = self.rng.uniform(*rand.friction)
+                com = self.rng.uniform(-rand.com, rand.com, 3)
+            else:
+                scale, mass, friction, com = bucket, 0.05, 1.0, np.zeros(3)
+            self.sim.set_cube(i, scale, mass, friction, com)
+            self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction
+            grasps = self.grasps[bucket]
+            grasp = grasps[self.rng.integers(len(grasps))]
+            row = self.sim.state[i]
+            row[:] = 0.0
+            row[self.q_index] = grasp[: self.dof]
+            row[self.cube_pos_index] = grasp[self.dof : self.dof + 3]
+            row[self.cube_quat_index] = grasp[self.dof + 3 :]
+        self.target[envs] = self.q_init[envs] = self.sim.state[envs][:, self.q_index]
+        self.cube_quat_prev[envs] = self.sim.state[envs][:, self.cube_quat_index]
+        self.cube_force[envs] = 0.0
+        self.progress[envs] = 0
+        self.episode_yaw[envs] = 0.0
+        self.episode_return[envs] = 0.0
+        self.yaw_rate[envs] = 0.0
+        self.torque[envs] = 0.0
+        self.history[envs] = self._frame()[envs][:, None]  # history flushed with the first frame
+        return self.observation()
+
+    def close(self) -> None:
+        self.sim.close()
+
+
+def yaw_delta(quat_prev: np.ndarray, quat: np.ndarray) -> np.ndarray:
+    """Yaw (rad) of the world-frame rotation from ``quat_prev`` to ``quat`` (w, x, y, z), in (-π, π]."""
+    w1, x1, y1, z1 = quat.T
+    w0, x0, y0, z0 = quat_prev.T * np.array([1.0, -1.0, -1.0, -1.0])[:, None]  # conjugate
+    w = w1 * w0 - x1 * x0 - y1 * y0 - z1 * z0
+    x = w1 * x0 + x1 * w0 + y1 * z0 - z1 * y0
+    y = w1 * y0 - x1 * z0 + y1 * w0 + z1 * x0
+    z = w1 * z0 + x1 * y0 - y1 * x0 + z1 * w0
+    return np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
