@@ -1,11 +1,17 @@
-"""The cube-on-palm scene (foundation of the simulator issue) and its benchmark's output shape."""
+"""The cube-on-palm scene: physics settings, the cube at rest on the palm, contact friction."""
 
+import mujoco
 import numpy as np
 import pytest
 
 from lerobot_get.hands import get_hand
-from lerobot_get.sim.bench import bench_sim, settled_state
 from lerobot_get.sim.scene import CUBE_SIZE, PHYSICS, build_scene
+
+
+def settled_state(model, seconds):
+    data = mujoco.MjData(model)
+    mujoco.mj_step(model, data, nstep=int(seconds / model.opt.timestep))
+    return data
 
 
 @pytest.mark.parametrize("hand_id, physics", [("001", "fast"), ("142", "fast"), ("605", "strict")])
@@ -25,13 +31,6 @@ def test_cube_friction_wins_contacts():
     model = build_scene(get_hand("001")).compile()
     cube_geom = model.geom("cube").id
     assert model.geom_priority[cube_geom] > model.geom_priority[model.geom_bodyid != model.body("cube").id].max()
-
-
-def test_bench_json_shape():
-    result = bench_sim("142", envs=(1, 4), threads=(1, 2), seconds=0.05)
-    assert result["hand"] == "142" and result["substeps"] == 5 and result["raw_steps_per_s"] > 0
-    assert [(r["envs"], r["threads"]) for r in result["runs"]] == [(1, 1), (4, 1), (1, 2), (4, 2)]
-    assert all(r["control_steps_per_s"] > 0 and r["ratio"] > 0 for r in result["runs"])
 
 
 def test_unknown_physics_is_an_error():

@@ -122,7 +122,9 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
                 touching.add(b2 if b1 == cube_body else b1)
         alive[i] = len(touching & fingertips) >= need
 
-    rows = np.concatenate([state[:, q_index], state[:, cube_adr : cube_adr + 7]], axis=1)
+    # Fingers closed onto a joint limit sit a few mrad past it (soft limits): store them at the limit.
+    q = np.clip(state[:, q_index], hand.lower, hand.upper)
+    rows = np.concatenate([q, state[:, cube_adr : cube_adr + 7]], axis=1)
     grasps = {s: rows[alive & (scales == s)] for s in SCALE_BUCKETS}
     sim.close()
     empty = [s for s, g in grasps.items() if len(g) == 0]

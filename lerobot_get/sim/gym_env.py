@@ -41,8 +41,9 @@ class LeapCubeRotateEnv(gym.Env):
         self.slots = slot_index(self.hand)
         self.joint_mask = np.zeros(SLOTS, dtype=np.float32)
         self.joint_mask[self.slots] = 1.0
-        box = lambda n, lim=np.inf: gym.spaces.Box(-lim, lim, (n,), dtype=np.float32)  # noqa: E731
-        self.observation_space = gym.spaces.Dict({"agent_pos": box(SLOTS), "pd_target": box(SLOTS),
+        box = lambda n, lim: gym.spaces.Box(-lim, lim, (n,), dtype=np.float32)  # noqa: E731
+        angle = np.float32(np.pi)  # every LEAP joint range lies inside (-pi, pi)
+        self.observation_space = gym.spaces.Dict({"agent_pos": box(SLOTS, angle), "pd_target": box(SLOTS, angle),
                                                   "phase": box(2, 1.0), "joint_mask": box(SLOTS, 1.0)})
         self.action_space = box(SLOTS, 1.0)
         self._task: CubeRotation | None = None  # built on first reset (async workers fork before)

@@ -250,7 +250,9 @@ class CubeRotation:
             row[self.q_index] = grasp[: self.dof]
             row[self.cube_pos_index] = grasp[self.dof : self.dof + 3]
             row[self.cube_quat_index] = grasp[self.dof + 3 :]
-        self.target[envs] = self.q_init[envs] = self.sim.state[envs][:, self.q_index]
+        # Settled grasps can sit a hair past a joint limit (soft limits): targets stay inside.
+        self.q_init[envs] = self.sim.state[envs][:, self.q_index]
+        self.target[envs] = np.clip(self.q_init[envs], self.lower, self.upper)
         self.cube_quat_prev[envs] = self.sim.state[envs][:, self.cube_quat_index]
         self.cube_force[envs] = 0.0
         self.progress[envs] = 0

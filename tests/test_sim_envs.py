@@ -1,0 +1,118 @@
+"""The metric, its baselines and CLI, the gymnasium env, and the LeRobot env through lerobot-eval's rollout."""
+
+import json
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+
+import lerobot_get.sim  # noqa: F401  (registers the gym id)
+from lerobot_get.cli import main
+from lerobot_get.hands import get_hand
+from lerobot_get.sim.evaluate import BASELINES, evaluate
+
+GYM_ID = "lerobot_get/LeapCubeRotate-v0"
+
+
+def test_eval_zero_action_holds_the_cube_and_is_deterministic():
+    first = evaluate(get_hand("139"), BASELINES["zero"], envs=8, steps=60, seed=4, progress=False)
+    again = evaluate(get_hand("139"), BASELINES["zero"], envs=8, steps=60, seed=4, progress=False)
+    assert first == again
+    assert abs(first["deg_per_s"]) < 2.0 and first["divergences"] == 0
+    assert set(first) >= {"hand", "deg_per_s", "drops_per_min", "envs", "steps", "seed"}
+
+
+def test_eval_cli_json_and_errors(capsys):
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "4", "--steps", "30", "--seed", "1", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert (result["hand"], result["envs"], result["steps"], result["seed"], result["policy"]) == ("139", 4, 30, 1, "gait")
+    assert np.isfinite(result["deg_per_s"]) and result["drops_per_min"] >= 0
+    assert main(["eval", "--hand", "139", "--policy", "zero", "--envs", "2", "--steps", "20"]) == 0
+    assert "deg/s" in capsys.readouterr().out
+    assert main(["eval", "--hand", "139", "--policy", "nope"]) == 2
+    assert "unknown --policy 'nope'" in capsys.readouterr().err
+    assert main(["eval", "--hand", "139", "--policy", "zero", "--steps", "2"]) == 2
+    assert "--steps > 3" in capsys.readouterr().err
+
+
+def test_grasps_cli(capsys):
+    assert main(["sim", "grasps", "139", "--attempts", "4", "--seed", "9", "--json"]) == 0
+    made = json.loads(capsys.readouterr().out)
+    assert made["cached"] is False and set(made["kept"]) == {"0.90", "0.95", "1.00", "1.05", "1.10"}
+    assert main(["sim", "grasps", "139", "--attempts", "4", "--seed", "9", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["cached"] is True
+
+
+def test_gym_env_spaces_steps_and_render():
+    env = gym.make(GYM_ID, hand="139", render_mode="rgb_array", width=96, height=64)
+    obs, info = env.reset(seed=0)
+    assert env.observation_space.contains(obs) and info == {"is_success": False}
+    assert obs["joint_mask"].tolist() == [1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1]  # 139: no middle finger, no 14
+    assert env.action_space.shape == (16,)
+    for _ in range(3):
+        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+    assert np.isfinite(reward) and set(info) >= {"is_success", "yaw_rate", "dropped"}
+    assert obs["agent_pos"][4:8].tolist() == [0, 0, 0, 0]  # absent slots stay zero
+    image = env.render()
+    assert image.shape == (64, 96, 3) and image.dtype == np.uint8 and image.std() > 1
+    with pytest.raises(ValueError, match="16 values"):
+        env.step(np.zeros(11))
+    env.close()
+
+
+def test_gym_env_reset_seed_is_reproducible():
+    def run():
+        env = gym.make(GYM_ID, hand="139")
+        obs, _ = env.reset(seed=7)
+        rng = np.random.default_rng(0)
+        out = [obs["agent_pos"]] + [env.step(rng.uniform(-1, 1, 16))[0]["agent_pos"] for _ in range(5)]
+        env.close()
+        return np.array(out)
+
+    np.testing.assert_array_equal(run(), run())
+
+
+def test_gym_env_passes_gymnasium_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make(GYM_ID, hand="139")
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_lerobot_env_runs_in_lerobot_eval_rollout():
+    import lerobot_policy_get  # noqa: F401  (what LeRobot's plugin discovery imports)
+    from lerobot.envs.configs import EnvConfig
+    from lerobot.envs.factory import make_env, make_env_pre_post_processors
+    from lerobot.processor import PolicyProcessorPipeline
+    from lerobot.processor.converters import policy_action_to_transition, transition_to_policy_action
+    from lerobot.scripts.lerobot_eval import rollout
+
+    cfg = EnvConfig.get_choice_class("leap_cube")(hand="139", episode_length=6)
+    envs = make_env(cfg, n_envs=2)
+    vec = envs["leap_cube"][0]
+
+    class HoldStill(torch.nn.Module):  # the trivial policy: no change of PD targets
+        def reset(self):
+            pass
+
+        def select_action(self, batch):
+            assert batch["observation.state"].shape == (2, 16) and batch["observation.joint_mask"].shape == (2, 16)
+            return torch.zeros(batch["observation.state"].shape[0], 16)
+
+    env_pre, env_post = make_env_pre_post_processors(cfg, None)
+    pre = PolicyProcessorPipeline(steps=[])
+    post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition, to_output=transition_to_policy_action)
+    out = rollout(vec, HoldStill(), env_pre, env_post, pre, post, seeds=[0, 1])
+    assert out["action"].shape == (2, 6, 16) and out["reward"].shape == (2, 6)
+    assert out["done"][:, -1].all() and not out["success"].any()
+    vec.close()
+
+
+def test_bench_json_shape(capsys):
+    assert main(["bench", "sim", "--hand", "139", "--envs", "1", "4", "--seconds", "0.05", "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["hand"] == "139" and result["substeps"] == 5 and result["raw_steps_per_s"] > 0
+    assert [(r["envs"], r["threads"]) for r in result["runs"]] == [(1, 1), (4, 1), (1, 2), (4, 2)]
+    assert all(r["control_steps_per_s"] > 0 and r["ratio"] > 0 for r in result["runs"])

@@ -1,0 +1,229 @@
+"""The cube-rotation task: action convention, observations, reward terms, yaw metric, resets, divergence."""
+
+import mujoco
+import numpy as np
+import pytest
+
+from lerobot_get.hands import get_hand
+from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, cache_path, generate_grasps, load_grasps
+from lerobot_get.sim.scene import CONTROL_DT
+from lerobot_get.sim.task import ACTION_SCALE, SCALE_BUCKETS, CubeRotation, RewardWeights, TaskConfig, yaw_delta
+
+
+@pytest.fixture
+def task(small_grasps):
+    env = CubeRotation(get_hand("139"), small_grasps("139"), 6, seed=3, threads=2)
+    yield env
+    env.close()
+
+
+def _yaw_quat(angle, tilt=0.0):
+    """Yaw about world z after a fixed tilt about x (w, x, y, z)."""
+    qz = np.array([np.cos(angle / 2), 0, 0, np.sin(angle / 2)])
+    qx = np.array([np.cos(tilt / 2), np.sin(tilt / 2), 0, 0])
+    out = np.empty(4)
+    mujoco.mju_mulQuat(out, qz, qx)
+    return out
+
+
+def test_yaw_delta_of_known_rotations():
+    prev = np.stack([_yaw_quat(0.3), _yaw_quat(3.1), _yaw_quat(-0.2, tilt=0.7)])
+    new = np.stack([_yaw_quat(0.35), _yaw_quat(-3.1), _yaw_quat(-0.1, tilt=0.7)])
+    # 3.1 -> -3.1 is +0.083 rad through pi, not -6.2: the difference wraps.
+    np.testing.assert_allclose(yaw_delta(prev, new), [0.05, 2 * np.pi - 6.2, 0.1], atol=1e-12)
+
+
+def test_yaw_rate_of_a_cube_spun_at_a_known_rate(task):
+    omega = np.array([0.8, -1.5, 3.0, 0.0, 0.2, -0.05])  # rad/s about world z
+    for m in task.sim.models:
+        m.opt.gravity[:] = 0.0
+    state = task.sim.state
+    state[:, task.cube_pos_index] = task.palm_pos + [0.0, 0.0, 0.25]  # free flight, no contact
+    state[:, task.cube_quat_index] = [1.0, 0.0, 0.0, 0.0]
+    state[:, task.cube_vel_index] = 0.0
+    state[:, task.cube_vel_index[5]] = omega  # angular velocity (body frame = world frame here)
+    task.cube_quat_prev[:] = task.cube_quat
+    for _ in range(3):
+        _, _, terminated, truncated, _ = task.step(np.zeros((6, task.dof)))
+        np.testing.assert_allclose(task.yaw_rate, omega, atol=1e-6)
+        assert not terminated.any() and not truncated.any()
+
+
+def test_action_moves_targets_by_a_24th_and_clips(task):
+    start = task.target.copy()
+    action = np.zeros((6, task.dof))
+    action[:, 0] = 1.0
+    action[:, 1] = -7.0  # clipped to -1
+    action[:, 2] = np.nan  # treated as no change
+    task.step(action)
+    np.testing.assert_allclose(task.target[:, 0], np.minimum(start[:, 0] + ACTION_SCALE, task.upper[0]))
+    np.testing.assert_allclose(task.target[:, 1], np.maximum(start[:, 1] - ACTION_SCALE, task.lower[1]))
+    np.testing.assert_allclose(task.target[:, 2], start[:, 2])
+    for _ in range(80):
+        task.step(np.ones((6, task.dof)))
+    np.testing.assert_array_equal(task.target.max(axis=0) <= task.upper, True)
+    with pytest.raises(ValueError, match=r"action must have shape \(6, 11\)"):
+        task.step(np.zeros((6, 16)))
+
+
+def test_observation_layout(task):
+    obs, *_ = task.step(np.zeros((6, task.dof)))
+    n = task.dof
+    assert obs.shape == (6, 3 * (2 * n + 2))
+    newest = obs.reshape(6, 3, 2 * n + 2)[:, -1]
+    np.testing.assert_allclose(newest[:, :n], task.q_normalized())
+    assert (np.abs(newest[:, :n]) <= 1.01).all()  # soft joint limits let q pass a limit by a hair
+    np.testing.assert_allclose(newest[:, n : 2 * n], task.target)
+    angle = 2 * np.pi * task.progress * CONTROL_DT / 2.0
+    np.testing.assert_allclose(newest[:, 2 * n :], np.stack([np.sin(angle), np.cos(angle)], 1))
+    critic = task.critic_observation()
+    assert critic.shape[0] == 6 and critic.shape[1] > obs.shape[1] and np.isfinite(critic).all()
+
+
+def test_reset_flushes_history_with_the_first_frame(task):
+    obs = task.reset(np.array([1]))
+    frames = obs[1].reshape(3, -1)
+    np.testing.assert_allclose(frames[0], frames[2])
+    assert task.progress[1] == 0
+
+
+def test_reward_terms_on_hand_made_states(task):
+    n = task.dof
+    yaw = np.array([0.1, 1.0, -2.0, 0.0, 0.0, 0.0])
+    dropped = np.array([False, False, False, True, False, False])
+    linvel = np.zeros((6, 3))
+    linvel[4] = [0.1, -0.2, 0.3]
+    linvel[5] = [50.0, 0.0, 0.0]  # a blow-up's velocity is capped
+    q = task.q_init.copy()
+    q[1] += 0.1
+    torque = np.zeros((6, n))
+    torque[2] = 0.5
+    terms = task.reward_terms(yaw, dropped, linvel, q, torque)
+    np.testing.assert_allclose(terms["yaw_rate"], [0.125, 0.3125, -0.3125, 0, 0, 0])
+    np.testing.assert_allclose(terms["drop"], [0, 0, 0, -10, 0, 0])
+    np.testing.assert_allclose(terms["cube_linvel"], [0, 0, 0, 0, -0.18, -0.3])
+    np.testing.assert_allclose(terms["pose"], [0, -0.1 * n * 0.01, 0, 0, 0, 0])
+    np.testing.assert_allclose(terms["torque"], [0, 0, -0.1 * n * 0.25, 0, 0, 0])
+
+    task.config.reward = RewardWeights(yaw_rate=2.0, yaw_rate_clip=0.5, drop=-3.0)
+    terms = task.reward_terms(yaw, dropped, linvel, q, torque)
+    np.testing.assert_allclose(terms["yaw_rate"][:3], [0.2, 1.0, -1.0])
+    np.testing.assert_allclose(terms["drop"][3], -3.0)
+
+
+def test_drop_terminates_and_resets(task):
+    task.sim.state[2, task.cube_pos_index] = task.palm_pos + [0.0, 0.0, -0.2]  # below the drop height
+    task.progress[:] = 10
+    _, reward, terminated, truncated, info = task.step(np.zeros((6, task.dof)))
+    assert terminated.tolist() == [False, False, True, False, False, False]
+    assert info["dropped"][2] and not truncated.any()
+    assert reward[2] <= -10.0 and reward[2] > -11.0
+    assert task.progress[2] == 0 and task.progress[0] == 11
+    assert task.cube_pos[2, 2] > task.config.drop_height  # back in a grasp
+
+
+def test_timeout_truncates(small_grasps):
+    env = CubeRotation(get_hand("139"), small_grasps("139"), 3, TaskConfig(episode_steps=5), seed=0)
+    for step in range(1, 6):
+        _, _, terminated, truncated, info = env.step(np.zeros((3, env.dof)))
+        assert truncated.all() == (step == 5) and not terminated.any()
+    assert (info["episode_length"] == 5).all() and (env.progress == 0).all()
+    env.close()
+
+
+def test_divergence_resets_only_that_env_and_is_bounded(task):
+    task.sim.state[0, task.qd_index[0]] = 1e7  # a blow-up
+    task.sim.state[1, task.cube_pos_index[0]] = np.nan
+    _, reward, terminated, _, info = task.step(np.zeros((6, task.dof)))
+    assert info["diverged"].tolist() == [True, True, False, False, False, False]
+    assert terminated[:2].all() and task.divergences == 2
+    np.testing.assert_allclose(reward[:2], task.config.reward.drop)
+    assert np.isfinite(task.sim.state).all() and np.isfinite(reward).all()
+    assert (task.progress[:2] == 0).all() and (task.progress[2:] == 1).all()
+    obs, reward, *_ = task.step(np.zeros((6, task.dof)))
+    assert np.isfinite(obs).all() and np.isfinite(reward).all()
+
+
+def test_same_seed_same_rollout(small_grasps):
+    grasps = small_grasps("139")
+
+    def run(seed):
+        env = CubeRotation(get_hand("139"), grasps, 4, seed=seed)
+        rng = np.random.default_rng(0)
+        out = [env.step(rng.uniform(-1, 1, (4, env.dof)))[:2] for _ in range(30)]
+        env.close()
+        return np.concatenate([np.concatenate([o.ravel(), r]) for o, r in out])
+
+    np.testing.assert_array_equal(run(5), run(5))
+    assert not np.array_equal(run(5), run(6))
+
+
+def test_randomisation_reaches_the_models(task):
+    cube_geom, cube_body = task.model.geom("cube").id, task.model.body("cube").id
+    sizes = np.array([m.geom_size[cube_geom, 0] for m in task.sim.models])
+    masses = np.array([m.body_mass[cube_body] for m in task.sim.models])
+    np.testing.assert_allclose(sizes * 2 / 0.075, task.cube_scale)
+    np.testing.assert_allclose(masses, task.cube_mass)
+    assert ((0.01 <= masses) & (masses <= 0.25)).all() and len(set(masses)) == 6
+    assert (np.abs(task.cube_scale - task.bucket) <= 0.025 + 1e-12).all()
+    assert sorted(set(task.bucket)) == list(SCALE_BUCKETS)
+
+
+def test_pushes_only_when_enabled(small_grasps):
+    config = TaskConfig()
+    config.randomization.pushes = True
+    env = CubeRotation(get_hand("139"), small_grasps("139"), 8, config, seed=1)
+    for _ in range(10):
+        env.step(np.zeros((8, env.dof)))
+    assert np.abs(env.cube_force).max() > 0
+    env.close()
+
+
+@pytest.mark.parametrize("hand_id, physics", [("139", "fast"), ("605", "strict")])
+def test_grasp_cache_validity(small_grasps, hand_id, physics):
+    hand = get_hand(hand_id)
+    grasps = small_grasps(hand_id, physics)
+    env = CubeRotation(hand, grasps, 1, TaskConfig(physics=physics), seed=0)
+    model = env.model
+    fingertips = {model.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
+    cube = model.body("cube").id
+    for scale in SCALE_BUCKETS:
+        g = grasps[scale]
+        assert g.shape[1] == hand.dof + 7 and len(g) > 0
+        assert ((g[:, : hand.dof] >= hand.lower) & (g[:, : hand.dof] <= hand.upper)).all()
+        np.testing.assert_allclose(np.linalg.norm(g[:, hand.dof + 3 :], axis=1), 1.0, atol=1e-6)
+        env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
+        for row in g[:5]:
+            env.sim.state[0] = 0.0
+            env.sim.state[0, env.q_index] = row[: hand.dof]
+            env.sim.state[0, env.cube_pos_index] = row[hand.dof : hand.dof + 3]
+            env.sim.state[0, env.cube_quat_index] = row[hand.dof + 3 :]
+            data = env.sim.forward(0)
+            touching = {model.geom_bodyid[c.geom1] for c in data.contact[: data.ncon] if model.geom_bodyid[c.geom2] == cube}
+            touching |= {model.geom_bodyid[c.geom2] for c in data.contact[: data.ncon] if model.geom_bodyid[c.geom1] == cube}
+            assert len(touching & fingertips) >= 2
+            assert data.xpos[cube, 2] > env.palm_pos[2]
+    env.close()
+
+
+def test_grasp_cache_is_made_once_and_reused(user_home):
+    hand, search = get_hand("139"), GraspSearch(attempts=8, seed=2)
+    path = cache_path(hand, "fast", search)
+    assert not path.exists()
+    first = load_grasps(hand, search=search, progress=False)
+    assert path.exists() and path.is_relative_to(user_home)
+    mtime = path.stat().st_mtime_ns
+    second = load_grasps(hand, search=search, progress=False)
+    assert path.stat().st_mtime_ns == mtime
+    for s in SCALE_BUCKETS:
+        np.testing.assert_array_equal(first[s], second[s])
+    path.write_bytes(b"not an npz")
+    with pytest.raises(Exception, match="grasp cache .* is unreadable"):
+        load_grasps(hand, search=search, progress=False)
+
+
+def test_hand_without_grasps_is_a_clear_error():
+    from lerobot_get.hands.errors import HandError
+
+    with pytest.raises(HandError, match="hand 139: no stable grasp found for cube scale 0.9 in 1 attempts"):
+        generate_grasps(get_hand("139"), search=GraspSearch(attempts=1, noise=0.0, closure=-1.0), progress=False)
