@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The main job: a tour of the LEAP hand family (grows into the full GET-Zero quickstart).
+# The main job: a tour of the LEAP hand family and the simulator (grows into the full GET-Zero quickstart).
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/venv.sh
@@ -13,4 +13,8 @@ echo; echo "== joint frame positions (palm frame) of 139 with the index curled";
 echo; $LG hand export 001 139 605 --format urdf --out "$OUT/urdf"
 $LG hand export 001 139 605 --format mjcf --out "$OUT/mjcf"
 for id in 001 139 605; do $LG hand render "$id" --out "$OUT/hand_$id.png"; done
+echo; echo "== simulator: grasp cache of hand 139 (made once, then cached)"; $LG sim grasps 139
+echo; echo "== the paper's metric (100 envs x 500 steps) for the baselines on 139; a GIF of the gait"
+$LG eval --hand 139 --policy zero
+$LG eval --hand 139 --policy gait --gif "$OUT/gait_139.gif"
 echo "done: files in $OUT"

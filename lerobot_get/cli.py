@@ -202,9 +202,16 @@ def cmd_eval(args) -> None:
     if args.envs < 1 or args.steps <= 3:
         raise HandError(f"--envs must be >= 1 and --steps > 3, got envs {args.envs}, steps {args.steps}")
     hand = get_hand(args.hand)
+    if args.gif and Path(args.gif).suffix.lower() != ".gif":
+        raise HandError(f"--gif must name a .gif file, got {args.gif!r}")
+    frames = [] if args.gif else None
     result = evaluate(hand, _policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
-                      physics=args.physics, threads=args.threads, progress=not args.json)
+                      physics=args.physics, threads=args.threads, progress=not args.json, frames=frames)
     result["policy"] = args.policy
+    if args.gif:
+        from lerobot_get.sim.render import save_gif
+
+        result["gif"] = str(save_gif(frames, args.gif))
     if args.json:
         print(json.dumps(result))
         return
@@ -285,6 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--physics", choices=["fast", "strict"], default="fast")
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--gif", help="also write an animated GIF of env 0 (first 10 s)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_eval)
     return parser

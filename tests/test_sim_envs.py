@@ -36,6 +36,18 @@ def test_eval_cli_json_and_errors(capsys):
     assert "--steps > 3" in capsys.readouterr().err
 
 
+def test_eval_gif(tmp_path, capsys):
+    from PIL import Image
+
+    gif = tmp_path / "run.gif"
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "2", "--steps", "6", "--gif", str(gif), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["gif"] == str(gif)
+    with Image.open(gif) as image:
+        assert image.n_frames == 6 and image.size == (320, 240)
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--gif", str(tmp_path / "run.mp4")]) == 2
+    assert "--gif must name a .gif file" in capsys.readouterr().err
+
+
 def test_grasps_cli(capsys):
     assert main(["sim", "grasps", "139", "--attempts", "4", "--seed", "9", "--json"]) == 0
     made = json.loads(capsys.readouterr().out)

@@ -13,6 +13,7 @@ from tqdm import tqdm
 
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.render import TaskRenderer
 from lerobot_get.sim.scene import CONTROL_DT
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
@@ -58,8 +59,10 @@ BASELINES: dict[str, Callable[[CubeRotation], Policy]] = {"zero": ZeroPolicy, "g
 
 
 def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: int = 100, steps: int = 500,
-             seed: int = 0, physics: str = "fast", threads: int = 2, progress: bool = True) -> dict:
-    """Run ``envs`` x ``steps`` control steps; deterministic given ``seed``."""
+             seed: int = 0, physics: str = "fast", threads: int = 2, progress: bool = True,
+             frames: list | None = None, max_frames: int = 200) -> dict:
+    """Run ``envs`` x ``steps`` control steps; deterministic given ``seed``. If ``frames`` is a list,
+    pictures of env 0 for the first ``max_frames`` steps are appended to it."""
     if envs < 1 or steps <= 3:
         raise ValueError(f"need envs >= 1 and steps > 3, got envs {envs}, steps {steps}")
     config = TaskConfig(physics=physics, randomization=Randomization(enabled=True, pushes=False))
@@ -67,6 +70,7 @@ def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: in
                        seed=seed, threads=threads)
     policy = make_policy(env)
     obs = env.observation()
+    renderer = TaskRenderer(env) if frames is not None else None
     yaw = drops = successes = episodes = 0.0
     try:
         for _ in tqdm(range(steps), desc=f"eval {hand.id}", unit="step", disable=not progress, leave=False):
@@ -78,7 +82,11 @@ def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: in
             successes += info["is_success"][done].sum()
             if done.any() and hasattr(policy, "reset"):
                 policy.reset(np.flatnonzero(done))
+            if renderer is not None and len(frames) < max_frames:
+                frames.append(renderer(0))
     finally:
+        if renderer is not None:
+            renderer.close()
         env.close()
     seconds = steps * CONTROL_DT
     return {"hand": hand.id, "deg_per_s": round(float(np.degrees(yaw / envs / seconds)), 3),

@@ -14,6 +14,7 @@ import numpy as np
 from lerobot_get.hands import get_hand
 from lerobot_get.hands.spec import MOTOR_IDS, Hand
 from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.render import TaskRenderer
 from lerobot_get.sim.scene import CONTROL_DT
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
@@ -81,19 +82,9 @@ class LeapCubeRotateEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
-        import mujoco
-
         if self._renderer is None:
-            model = self._task.model
-            model.vis.global_.offwidth = max(model.vis.global_.offwidth, self.width)
-            model.vis.global_.offheight = max(model.vis.global_.offheight, self.height)
-            self._renderer = mujoco.Renderer(model, self.height, self.width)
-            self._camera = mujoco.MjvCamera()
-            self._camera.distance, self._camera.azimuth, self._camera.elevation = 0.4, 150.0, -40.0
-        data = self._task.sim.forward(0)
-        self._camera.lookat[:] = self._task.palm_pos + np.array([0.0, 0.0, 0.06])
-        self._renderer.update_scene(data, self._camera)
-        return self._renderer.render().copy()
+            self._renderer = TaskRenderer(self._task, self.width, self.height)
+        return self._renderer()
 
     def close(self):
         if self._renderer is not None:
