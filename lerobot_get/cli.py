@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -168,24 +169,22 @@ def cmd_bench_sim(args) -> None:
 def cmd_grasps(args) -> None:
     from lerobot_get.sim.grasps import GraspSearch, cache_path, generate_grasps, save_grasps
 
-    if args.attempts < 1:
-        raise HandError(f"--attempts must be >= 1, got {args.attempts}")
     results = []
     for hand_id in _hand_ids(args.ids):
         hand = get_hand(hand_id)
-        search = GraspSearch(attempts=args.attempts, seed=args.seed)
+        search = GraspSearch()  # the settings episodes load their caches with
         path = cache_path(hand, args.physics, search)
         if path.exists() and not args.force:
             results.append({"hand": hand.id, "physics": args.physics, "path": str(path), "cached": True})
         else:
-            grasps, stats = generate_grasps(hand, args.physics, search, threads=args.threads)
+            grasps, stats = generate_grasps(hand, args.physics, search, threads=args.threads, progress=not args.json)
             results.append(stats | {"path": str(save_grasps(grasps, path)), "cached": False})
         r = results[-1]
         if not args.json:
-            kept = f"kept {r['kept']} of {args.attempts} per cube scale in {r['seconds']} s" if "kept" in r else "already cached"
+            kept = f"kept {r['kept']} of {search.attempts} per cube scale in {r['seconds']} s" if "kept" in r else "already cached"
             print(f"hand {hand.id} ({args.physics}): {kept} -> {r['path']}")
     if args.json:
-        print(json.dumps(results if len(results) > 1 else results[0]))
+        print(json.dumps(results))
 
 
 def _policy_factory(spec: str):
@@ -193,17 +192,78 @@ def _policy_factory(spec: str):
 
     if spec in BASELINES:
         return BASELINES[spec]
-    raise HandError(f"unknown --policy {spec!r}: choose {', '.join(BASELINES)} (expert checkpoints arrive with the experts stage)")
+    from lerobot_get.experts.policy import ExpertPolicy, resolve_expert
+
+    try:
+        path = resolve_expert(spec)
+    except HandError as e:
+        raise HandError(f"unknown --policy {spec!r}: {e} (use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
+    return lambda env: ExpertPolicy.load(path, env.num_envs, env.hand)
+
+
+def _expert_config(args):
+    from lerobot_get.experts.train import ExpertConfig
+
+    if getattr(args, "seed", 0) < 0:
+        raise HandError(f"--seed must be >= 0, got {args.seed}")
+    if args.envs < 1 or args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
+        raise HandError(f"--envs and --iterations must be >= 1 and --minutes > 0, got envs {args.envs}, "
+                        f"iterations {args.iterations}, minutes {args.minutes}")
+    return ExpertConfig(num_envs=args.envs, threads=args.threads)
+
+
+def cmd_expert_train(args) -> None:
+    from lerobot_get.experts.train import train_expert
+
+    hand = get_hand(args.hand)
+    config = _expert_config(args)
+    out = Path(args.out or f"outputs/experts/{hand.id}/seed{args.seed}")
+    try:
+        manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
+                                resume=args.resume, config=config, progress=not args.json)
+    except FileExistsError as e:
+        raise HandError(str(e)) from None
+    if args.json:
+        print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
+        return
+    score = manifest["score"]
+    print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
+          f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
+          f"({'passes' if manifest['passes'] else 'below'} the 12 deg/s bar); {out / 'policy.pt'}")
+
+
+def cmd_expert_farm(args) -> None:
+    from lerobot_get.experts.farm import farm, parse_shard
+
+    shard = parse_shard(args.shard)
+    if args.seeds < 1:
+        raise HandError(f"--seeds must be >= 1, got {args.seeds}")
+    config = _expert_config(args)
+    summaries = farm(_hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
+                     minutes=args.minutes, config=config, progress=not args.json)
+    if args.json:
+        print(json.dumps(summaries))
+        return
+    for s in summaries:
+        print(f"hand {s['hand']}: best seed {s['best_seed']} {s['deg_per_s']:.2f} deg/s "
+              f"({'passes' if s['passes'] else 'FAILS'} the 12 deg/s bar); seeds {s['seeds']}")
 
 
 def cmd_eval(args) -> None:
     from lerobot_get.sim.evaluate import evaluate
 
-    if args.envs < 1 or args.steps <= 3:
-        raise HandError(f"--envs must be >= 1 and --steps > 3, got envs {args.envs}, steps {args.steps}")
+    if args.envs < 1 or args.steps <= 3 or args.seed < 0:
+        raise HandError(f"--envs must be >= 1, --steps > 3 and --seed >= 0, got envs {args.envs}, steps {args.steps}, "
+                        f"seed {args.seed}")
     hand = get_hand(args.hand)
-    if args.gif and Path(args.gif).suffix.lower() != ".gif":
-        raise HandError(f"--gif must name a .gif file, got {args.gif!r}")
+    if args.gif:
+        gif = Path(args.gif)
+        if gif.suffix.lower() != ".gif" or gif.is_dir():
+            raise HandError(f"--gif must name a .gif file, got {args.gif!r}")
+        folder = gif.resolve().parent
+        nearest = next(p for p in (folder, *folder.parents) if p.exists())  # made on write if missing
+        if not (nearest.is_dir() and os.access(nearest, os.W_OK)):
+            raise HandError(f"--gif {args.gif!r}: cannot write to folder {folder}")
     frames = [] if args.gif else None
     result = evaluate(hand, _policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
                       physics=args.physics, threads=args.threads, progress=not args.json, frames=frames)
@@ -277,16 +337,36 @@ def build_parser() -> argparse.ArgumentParser:
     p = ss.add_parser("grasps", help="make (or find) the grasp cache episodes start from")
     p.add_argument("ids", nargs="+", metavar="ID", help="hand ids or names, or 'all'")
     p.add_argument("--physics", choices=["fast", "strict"], default="fast")
-    p.add_argument("--attempts", type=int, default=256, help="grasp attempts per cube scale (5 scales)")
-    p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--force", action="store_true", help="rebuild even if cached")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_grasps)
 
+    expert = sub.add_parser("expert", help="per-hand PPO experts (rsl-rl): train one, or farm many")
+    es = expert.add_subparsers(dest="command", required=True)
+    for name in ("train", "farm"):
+        p = es.add_parser(name, help="train one expert" if name == "train" else "train many hands x seeds, keep the best")
+        if name == "train":
+            p.add_argument("--hand", required=True)
+            p.add_argument("--seed", type=int, default=0)
+            p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
+            p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+            p.set_defaults(func=cmd_expert_train)
+        else:
+            p.add_argument("--hands", nargs="+", required=True, metavar="ID")
+            p.add_argument("--seeds", type=int, default=3)
+            p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
+            p.add_argument("--out", default="outputs/experts")
+            p.set_defaults(func=cmd_expert_farm)
+        p.add_argument("--iterations", type=int, default=2000, help="PPO iterations (512 envs x 24 steps each)")
+        p.add_argument("--minutes", type=float, help="stop after this much training wall time")
+        p.add_argument("--envs", type=int, default=512)
+        p.add_argument("--threads", type=int, default=2)
+        p.add_argument("--json", action="store_true")
+
     p = sub.add_parser("eval", help="the paper's metric: cube yaw rate (deg/s) and drops/min")
     p.add_argument("--hand", required=True)
-    p.add_argument("--policy", required=True, help="zero | gait")
+    p.add_argument("--policy", required=True, help="zero | gait | expert:ID | path to an expert's policy.pt (or its folder)")
     p.add_argument("--envs", type=int, default=100)
     p.add_argument("--steps", type=int, default=500)
     p.add_argument("--seed", type=int, default=0)

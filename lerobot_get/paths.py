@@ -4,6 +4,7 @@ import os
 from pathlib import Path
 
 HAND_CONFIGS = Path(__file__).resolve().parent.parent / "hand_configs"
+SHIPPED_EXPERTS = Path(__file__).resolve().parent.parent / "checkpoints" / "experts"  # policy.pt + manifest.json per hand
 
 
 def user_home() -> Path:

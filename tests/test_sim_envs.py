@@ -46,14 +46,22 @@ def test_eval_gif(tmp_path, capsys):
         assert image.n_frames == 6 and image.size == (320, 240)
     assert main(["eval", "--hand", "139", "--policy", "gait", "--gif", str(tmp_path / "run.mp4")]) == 2
     assert "--gif must name a .gif file" in capsys.readouterr().err
+    (tmp_path / "file.txt").write_text("x")
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--gif", str(tmp_path / "file.txt" / "x.gif")]) == 2
+    assert "cannot write to folder" in capsys.readouterr().err
+    assert main(["eval", "--hand", "139", "--policy", "zero", "--seed", "-1"]) == 2
+    assert "--seed >= 0" in capsys.readouterr().err
 
 
 def test_grasps_cli(capsys):
-    assert main(["sim", "grasps", "139", "--attempts", "4", "--seed", "9", "--json"]) == 0
-    made = json.loads(capsys.readouterr().out)
-    assert made["cached"] is False and set(made["kept"]) == {"0.90", "0.95", "1.00", "1.05", "1.10"}
-    assert main(["sim", "grasps", "139", "--attempts", "4", "--seed", "9", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["cached"] is True
+    assert main(["sim", "grasps", "139", "--json"]) == 0  # made by an earlier test, or now
+    assert main(["sim", "grasps", "139", "--json"]) == 0
+    [cached] = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert cached["cached"] is True and cached["hand"] == "139"
+    assert main(["sim", "grasps", "139", "--force", "--json"]) == 0
+    [made] = json.loads(capsys.readouterr().out)
+    assert made["cached"] is False and made["path"] == cached["path"]
+    assert set(made["kept"]) == {"0.90", "0.95", "1.00", "1.05", "1.10"} and min(made["kept"].values()) > 0
 
 
 def test_gym_env_spaces_steps_and_render():
@@ -74,15 +82,32 @@ def test_gym_env_spaces_steps_and_render():
 
 
 def test_gym_env_reset_seed_is_reproducible():
-    def run():
-        env = gym.make(GYM_ID, hand="139")
+    def run(env):
         obs, _ = env.reset(seed=7)
         rng = np.random.default_rng(0)
-        out = [obs["agent_pos"]] + [env.step(rng.uniform(-1, 1, 16))[0]["agent_pos"] for _ in range(5)]
-        env.close()
-        return np.array(out)
+        return np.array([obs["agent_pos"]] + [env.step(rng.uniform(-1, 1, 16))[0]["agent_pos"] for _ in range(5)])
 
-    np.testing.assert_array_equal(run(), run())
+    env = gym.make(GYM_ID, hand="139")
+    first, again = run(env), run(env)  # the first seeded reset too
+    env.close()
+    other = gym.make(GYM_ID, hand="139")
+    np.testing.assert_array_equal(first, again)
+    np.testing.assert_array_equal(first, run(other))
+    other.close()
+
+
+def test_gym_env_episode_length_is_its_own():
+    env = gym.make(GYM_ID, hand="139", episode_steps=7)
+    assert env.spec.max_episode_steps is None  # no TimeLimit of 400 on top
+    env.reset(seed=0)
+    truncated = [env.step(np.zeros(16))[3] for _ in range(7)]
+    assert truncated == [False] * 6 + [True]
+    with pytest.raises(ValueError, match="unknown physics setting 'loose'"):
+        gym.make(GYM_ID, hand="139", physics="loose")
+    fresh = gym.make(GYM_ID, hand="139", render_mode="rgb_array")
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before render"):
+        fresh.unwrapped.render()
+    env.close()
 
 
 def test_gym_env_passes_gymnasium_checker():

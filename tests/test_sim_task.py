@@ -68,16 +68,48 @@ def test_action_moves_targets_by_a_24th_and_clips(task):
 
 def test_observation_layout(task):
     obs, *_ = task.step(np.zeros((6, task.dof)))
-    n = task.dof
+    hand, n = task.hand, task.dof
     assert obs.shape == (6, 3 * (2 * n + 2))
     newest = obs.reshape(6, 3, 2 * n + 2)[:, -1]
-    np.testing.assert_allclose(newest[:, :n], task.q_normalized())
+    # Recomputed from the raw MuJoCo state by joint name, not through the task's own helpers.
+    model = task.model
+    q = np.stack([task.sim.state[:, 1 + model.jnt_qposadr[model.joint(j).id]] for j in hand.joint_names], axis=1)
+    lower = np.array([model.jnt_range[model.joint(j).id, 0] for j in hand.joint_names])
+    upper = np.array([model.jnt_range[model.joint(j).id, 1] for j in hand.joint_names])
+    np.testing.assert_allclose(newest[:, :n], 2 * (q - lower) / (upper - lower) - 1)
     assert (np.abs(newest[:, :n]) <= 1.01).all()  # soft joint limits let q pass a limit by a hair
-    np.testing.assert_allclose(newest[:, n : 2 * n], task.target)
-    angle = 2 * np.pi * task.progress * CONTROL_DT / 2.0
-    np.testing.assert_allclose(newest[:, 2 * n :], np.stack([np.sin(angle), np.cos(angle)], 1))
+    ctrl_target = task.target  # what the actuators were given, in rad
+    np.testing.assert_allclose(newest[:, n : 2 * n], ctrl_target)
+    assert ((ctrl_target >= lower) & (ctrl_target <= upper)).all()
+    np.testing.assert_allclose(newest[:, 2 * n :], [[np.sin(2 * np.pi * 0.05 / 2), np.cos(2 * np.pi * 0.05 / 2)]] * 6)
     critic = task.critic_observation()
     assert critic.shape[0] == 6 and critic.shape[1] > obs.shape[1] and np.isfinite(critic).all()
+
+
+def test_metric_skips_three_steps_after_reset_and_success_is_a_full_turn(small_grasps):
+    env = CubeRotation(get_hand("139"), small_grasps("139"), 2, seed=0)
+    omega = np.array([1.0, 3.0])  # rad/s
+    for m in env.sim.models:
+        m.opt.gravity[:] = 0.0
+    state = env.sim.state
+    state[:, env.cube_pos_index] = env.palm_pos + [0.0, 0.0, 0.25]
+    state[:, env.cube_quat_index] = [1.0, 0.0, 0.0, 0.0]
+    state[:, env.cube_vel_index[5]] = omega
+    env.cube_quat_prev[:] = env.cube_quat
+    total, first_success = np.zeros(2), [None, None]
+    for step in range(1, 61):
+        _, _, terminated, _, info = env.step(np.zeros((2, env.dof)))
+        assert not terminated.any()
+        expected = 0.0 if step <= 3 else 1.0
+        np.testing.assert_allclose(info["yaw_step"], expected * omega * CONTROL_DT, atol=1e-7)
+        total += info["yaw_step"]
+        for i in range(2):
+            if info["is_success"][i] and first_success[i] is None:
+                first_success[i] = step
+    np.testing.assert_allclose(total, omega * CONTROL_DT * 57, atol=1e-5)
+    # 3 rad/s: 2 pi after 3 skipped + ceil(2 pi / 0.15) = 42 counted steps; 1 rad/s never gets there in 3 s.
+    assert first_success == [None, 3 + int(np.ceil(2 * np.pi / (3.0 * CONTROL_DT)))]
+    env.close()
 
 
 def test_reset_flushes_history_with_the_first_frame(task):
@@ -162,20 +194,42 @@ def test_randomisation_reaches_the_models(task):
     cube_geom, cube_body = task.model.geom("cube").id, task.model.body("cube").id
     sizes = np.array([m.geom_size[cube_geom, 0] for m in task.sim.models])
     masses = np.array([m.body_mass[cube_body] for m in task.sim.models])
+    frictions = np.array([m.geom_friction[cube_geom, 0] for m in task.sim.models])
+    coms = np.array([m.body_ipos[cube_body] for m in task.sim.models])
     np.testing.assert_allclose(sizes * 2 / 0.075, task.cube_scale)
     np.testing.assert_allclose(masses, task.cube_mass)
+    np.testing.assert_allclose(frictions, task.cube_friction)
     assert ((0.01 <= masses) & (masses <= 0.25)).all() and len(set(masses)) == 6
+    assert ((0.3 <= frictions) & (frictions <= 3.0)).all() and len(set(frictions)) == 6
+    assert (np.abs(coms) <= 0.01).all() and len({tuple(c) for c in coms}) == 6
     assert (np.abs(task.cube_scale - task.bucket) <= 0.025 + 1e-12).all()
     assert sorted(set(task.bucket)) == list(SCALE_BUCKETS)
+    assert task.model.geom_size[cube_geom, 0] == 0.075 / 2  # the template model is untouched
 
 
 def test_pushes_only_when_enabled(small_grasps):
-    config = TaskConfig()
-    config.randomization.pushes = True
-    env = CubeRotation(get_hand("139"), small_grasps("139"), 8, config, seed=1)
-    for _ in range(10):
-        env.step(np.zeros((8, env.dof)))
-    assert np.abs(env.cube_force).max() > 0
+    assert TaskConfig().randomization.pushes is False  # off unless a trainer asks (eval never does)
+    for pushes in (False, True):
+        config = TaskConfig()
+        config.randomization.pushes = pushes
+        env = CubeRotation(get_hand("139"), small_grasps("139"), 8, config, seed=1)
+        for _ in range(10):
+            env.step(np.zeros((8, env.dof)))
+        assert (np.abs(env.cube_force).max() > 0) == pushes
+        env.close()
+
+
+def test_renders_each_envs_own_cube(small_grasps):
+    from lerobot_get.sim.render import TaskRenderer
+
+    env = CubeRotation(get_hand("139"), small_grasps("139"), 1, seed=0)
+    pictures = []
+    for scale in (0.9, 1.1):
+        env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
+        renderer = TaskRenderer(env, 0, 96, 64)
+        pictures.append(renderer().astype(int))
+        renderer.close()
+    assert np.abs(pictures[0] - pictures[1]).sum() > 0
     env.close()
 
 

@@ -9,5 +9,5 @@ Depends only on ``lerobot_get.hands``. ``scene`` builds hand + cube, ``batch`` s
 import gymnasium as gym
 
 if "lerobot_get/LeapCubeRotate-v0" not in gym.registry:
-    gym.register(id="lerobot_get/LeapCubeRotate-v0", entry_point="lerobot_get.sim.gym_env:LeapCubeRotateEnv",
-                 max_episode_steps=400)
+    # No TimeLimit here: the env truncates at its own ``episode_steps`` (LeRobot passes max_episode_steps).
+    gym.register(id="lerobot_get/LeapCubeRotate-v0", entry_point="lerobot_get.sim.gym_env:LeapCubeRotateEnv")

@@ -19,9 +19,13 @@ CONTROL = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
 
 
 class BatchSim:
-    """``num_envs`` envs of one scene; ``state`` is the (envs, nstate) full physics state, time first."""
+    """``num_envs`` envs of one scene; ``state`` is the (envs, nstate) full physics state, time first.
 
-    def __init__(self, model: mujoco.MjModel, num_envs: int, threads: int = 2):
+    ``joint_names`` are the hand's joints in the order the caller uses for controls and angles (the
+    actuators must follow the same order); the index arrays locate them, and the cube, in ``state``.
+    """
+
+    def __init__(self, model: mujoco.MjModel, num_envs: int, joint_names: list[str], threads: int = 2):
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.model = model
@@ -33,8 +37,17 @@ class BatchSim:
         self.nstate = mujoco.mj_stateSize(model, STATE)
         if self.nstate != 1 + model.nq + model.nv + model.na:
             raise RuntimeError(f"unexpected full-physics state layout ({self.nstate} values)")
+        if [model.actuator(i).name for i in range(model.nu)] != list(joint_names):
+            raise RuntimeError("actuators must follow the joint order")
         self.qpos = slice(1, 1 + model.nq)
         self.qvel = slice(1 + model.nq, 1 + model.nq + model.nv)
+        self.q_index = 1 + np.array([model.jnt_qposadr[model.joint(n).id] for n in joint_names])
+        self.qd_index = self.qvel.start + np.array([model.jnt_dofadr[model.joint(n).id] for n in joint_names])
+        cube = model.joint("cube").id
+        self.cube_pos_index = 1 + model.jnt_qposadr[cube] + np.arange(3)
+        self.cube_quat_index = 1 + model.jnt_qposadr[cube] + 3 + np.arange(4)  # w, x, y, z
+        self.cube_vel_index = self.qvel.start + model.jnt_dofadr[cube] + np.arange(6)  # linear (world), angular (local)
+        self.cube_rest = model.qpos0[model.jnt_qposadr[cube] + np.arange(3)].copy()
         data = mujoco.MjData(model)
         x0 = np.empty(self.nstate)
         mujoco.mj_getState(model, data, x0, STATE)
@@ -48,16 +61,42 @@ class BatchSim:
     def close(self) -> None:
         self._runner.close()
 
-    def step(self, ctrl: np.ndarray, cube_force: np.ndarray | None, substeps: int) -> None:
-        """Advance every env by ``substeps`` physics steps under constant ``ctrl`` (envs, nu) and cube force."""
+    def step(self, ctrl: np.ndarray, cube_force: np.ndarray | None, substeps: int, max_qvel: float = 100.0) -> np.ndarray:
+        """Advance every env by ``substeps`` physics steps under constant ``ctrl`` (envs, nu) and cube force.
+
+        Returns the envs that blew up (non-finite state, |qvel| > ``max_qvel``, or MuJoCo's own reset of
+        an unstable step, which shows as the clock falling behind); their rows are made finite, for the
+        caller to reset.
+        """
         control, out = self._buffer(substeps)
         control[:, :, : self.model.nu] = ctrl[:, None, :]
         if cube_force is not None:
             control[:, :, self._xfrc] = cube_force[:, None, :]
+        expected_time = self.state[:, 0] + substeps * self.model.opt.timestep
         # skip_checks: the buffers are already full-size and contiguous, which is what it needs.
         self._runner.rollout(self.models, self._datas, self.state, control, control_spec=CONTROL, nstep=substeps,
                              state=out, skip_checks=True, chunk_size=max(1, -(-self.num_envs // self.threads)))
         self.state[:] = out[:, -1]
+        state = self.state
+        diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
+                    | (np.abs(np.nan_to_num(state[:, self.qvel], nan=np.inf)) > max_qvel).any(axis=1))
+        if diverged.any():
+            state[diverged] = np.nan_to_num(state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
+        return diverged
+
+    def set_grasps(self, envs: np.ndarray, rows: np.ndarray) -> None:
+        """Start ``envs`` at rest from grasp rows [joint angles, cube xyz, cube quat wxyz], clock at 0."""
+        dof = len(self.q_index)
+        state = self.state
+        state[envs] = 0.0
+        state[np.ix_(envs, self.q_index)] = rows[:, :dof]
+        state[np.ix_(envs, self.cube_pos_index)] = rows[:, dof : dof + 3]
+        state[np.ix_(envs, self.cube_quat_index)] = rows[:, dof + 3 :]
+
+    def grasp_rows(self) -> np.ndarray:
+        """The current states as grasp rows (envs, dof + 7)."""
+        idx = np.concatenate([self.q_index, self.cube_pos_index, self.cube_quat_index])
+        return self.state[:, idx].copy()
 
     def _buffer(self, substeps: int) -> tuple[np.ndarray, np.ndarray]:
         if substeps not in self._buffers:

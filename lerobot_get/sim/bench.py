@@ -17,35 +17,25 @@ from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
 
-def grasp_states(model: mujoco.MjModel, hand, grasps: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """(n, nstate) full-physics states and (n, nu) targets from the first ``n`` grasps (cycled)."""
-    rows = grasps[np.arange(n) % len(grasps)]
-    data = mujoco.MjData(model)
-    state = np.empty((n, mujoco.mj_stateSize(model, STATE)))
-    mujoco.mj_getState(model, data, state[0], STATE)
-    state[:] = state[0]
-    q_index = 1 + np.array([model.jnt_qposadr[model.joint(j).id] for j in hand.joint_names])
-    cube = 1 + model.jnt_qposadr[model.joint("cube").id]
-    state[:, q_index] = rows[:, : hand.dof]
-    state[:, cube : cube + 7] = rows[:, hand.dof :]
-    return state, rows[:, : hand.dof].copy()
-
-
 def raw_step_rate(model, state: np.ndarray, targets: np.ndarray, substeps: int, seconds: float) -> float:
+    """Single-thread mj_step/s on the same load. Like the batched path (``mujoco.rollout`` starts each
+    control step cold), the solver's warm start is cleared every control step."""
     data = mujoco.MjData(model)
     steps, i, t0 = 0, 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
         mujoco.mj_setState(model, data, state[i % len(state)], STATE)
         data.ctrl[:] = targets[i % len(state)]
-        mujoco.mj_step(model, data, nstep=20 * substeps)  # one second of the episode per grasp
+        for _ in range(20):  # one second of the episode per grasp
+            data.qacc_warmstart[:] = 0.0
+            mujoco.mj_step(model, data, nstep=substeps)
         steps += 20 * substeps
         i += 1
     return steps / (time.perf_counter() - t0)
 
 
-def batched_rate(model, state, targets, envs: int, threads: int, substeps: int, seconds: float) -> float:
+def batched_rate(model, hand, state, targets, envs: int, threads: int, substeps: int, seconds: float) -> float:
     """Control steps/s: each call advances every env by one control step (``substeps`` mj_steps)."""
-    sim = BatchSim(model, envs, threads)
+    sim = BatchSim(model, envs, hand.joint_names, threads)
     start = np.resize(state, (envs, state.shape[1]))
     ctrl = np.resize(targets, (envs, targets.shape[1]))
     sim.state[:] = start
@@ -64,14 +54,17 @@ def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), sec
               physics: str = "fast") -> dict:
     hand = get_hand(hand_id)
     model = build_scene(hand, physics).compile()
-    grasps = load_grasps(hand, physics, progress=False)[1.0]
-    state, targets = grasp_states(model, hand, grasps, min(len(grasps), 64))
+    grasps = load_grasps(hand, physics, progress=False)[1.0][:64]
+    sim = BatchSim(model, len(grasps), hand.joint_names, threads=1)
+    sim.set_grasps(np.arange(len(grasps)), grasps)
+    state, targets = sim.state.copy(), grasps[:, : hand.dof].copy()
+    sim.close()
     substeps = PHYSICS[physics].substeps
     raw = raw_step_rate(model, state, targets, substeps, seconds)
     runs = []
     for n_threads in threads:
         for n_envs in envs:
-            rate = batched_rate(model, state, targets, n_envs, n_threads, substeps, seconds)
+            rate = batched_rate(model, hand, state, targets, n_envs, n_threads, substeps, seconds)
             runs.append({"envs": n_envs, "threads": n_threads, "control_steps_per_s": round(rate, 1),
                          "ratio": round(rate / (n_threads * raw / substeps), 3)})
     data = mujoco.MjData(model)

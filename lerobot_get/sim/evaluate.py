@@ -68,11 +68,12 @@ def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: in
     config = TaskConfig(physics=physics, randomization=Randomization(enabled=True, pushes=False))
     env = CubeRotation(hand, load_grasps(hand, physics, threads=threads, progress=progress), envs, config,
                        seed=seed, threads=threads)
-    policy = make_policy(env)
-    obs = env.observation()
-    renderer = TaskRenderer(env) if frames is not None else None
     yaw = drops = successes = episodes = 0.0
+    renderer = None
     try:
+        policy = make_policy(env)
+        obs = env.observation()
+        renderer = TaskRenderer(env) if frames is not None else None
         for _ in tqdm(range(steps), desc=f"eval {hand.id}", unit="step", disable=not progress, leave=False):
             obs, _, terminated, truncated, info = env.step(policy(obs))
             yaw += info["yaw_step"].sum()
@@ -83,7 +84,7 @@ def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: in
             if done.any() and hasattr(policy, "reset"):
                 policy.reset(np.flatnonzero(done))
             if renderer is not None and len(frames) < max_frames:
-                frames.append(renderer(0))
+                frames.append(renderer())
     finally:
         if renderer is not None:
             renderer.close()

@@ -39,9 +39,15 @@ class GraspSearch:
     seed: int = 0
 
 
+CACHE_VERSION = 1  # bump when the search procedure changes
+
+
 def cache_path(hand: Hand, physics: str, search: GraspSearch) -> Path:
+    """Keyed by everything that decides the grasps: scene, search settings, pose, scales, the procedure."""
     scene = build_scene(hand, physics).to_xml()
-    key = hashlib.sha1((scene + json.dumps(asdict(search), sort_keys=True)).encode()).hexdigest()[:12]
+    inputs = {"search": asdict(search), "pose": hand.grasp_pose.tolist(), "flexion": hand.flexion_mask.tolist(),
+              "scales": SCALE_BUCKETS, "fingertips": FINGERTIP_KINDS, "version": CACHE_VERSION}
+    key = hashlib.sha1((scene + json.dumps(inputs, sort_keys=True)).encode()).hexdigest()[:12]
     return user_home() / "grasps" / f"{hand.id}-{physics}-{key}.npz"
 
 
@@ -78,23 +84,20 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     t0 = time.perf_counter()
     model = build_scene(hand, physics).compile()
     n = search.attempts * len(SCALE_BUCKETS)
-    sim = BatchSim(model, n, threads)
+    sim = BatchSim(model, n, hand.joint_names, threads)
     rng = np.random.default_rng(search.seed)
     scales = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(n)])
     for i, s in enumerate(scales):
         sim.set_cube(i, s, CUBE_MASS, 1.0, np.zeros(3))
 
     m = model
-    q_index = np.array([m.jnt_qposadr[m.joint(j).id] for j in hand.joint_names]) + sim.qpos.start
-    cube_adr = sim.qpos.start + m.jnt_qposadr[m.joint("cube").id]
-    rest = m.qpos0[cube_adr - 1 : cube_adr + 2].copy()  # qpos0 has no time entry: shift by one
+    rest = sim.cube_rest.copy()
     q0 = np.clip(hand.grasp_pose + rng.uniform(-search.noise, search.noise, (n, hand.dof)), hand.lower, hand.upper)
     yaw = rng.uniform(-np.pi / 4, np.pi / 4, n)
-    state = sim.state
-    state[:, q_index] = q0
-    state[:, cube_adr : cube_adr + 3] = rest
-    state[:, cube_adr + 2] += CUBE_SIZE / 2 * (scales - 1)  # bigger cubes start higher, resting on the palm
-    state[:, cube_adr + 3 : cube_adr + 7] = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
+    cube_pos = np.tile(rest, (n, 1))
+    cube_pos[:, 2] += CUBE_SIZE / 2 * (scales - 1)  # bigger cubes start higher, resting on the palm
+    cube_quat = np.stack([np.cos(yaw / 2), 0 * yaw, 0 * yaw, np.sin(yaw / 2)], axis=1)
+    sim.set_grasps(np.arange(n), np.concatenate([q0, cube_pos, cube_quat], axis=1))
 
     # Deviation from GET-Zero (measured): holding the targets at the sampled pose leaves most fingertips
     # a hair off the cube (hand 139: 10% kept); closing the flexion joints a little further while the
@@ -103,12 +106,8 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     substeps = PHYSICS[physics].substeps
     alive = np.ones(n, dtype=bool)
     for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step", disable=not progress, leave=False):
-        t_before = state[:, 0].copy()
-        sim.step(targets, None, substeps)
-        alive &= np.isfinite(state).all(axis=1) & (state[:, 0] > t_before)
-        alive &= np.abs(state[:, sim.qvel]).max(axis=1) < 100
-    cube_z = state[:, cube_adr + 2]
-    alive &= cube_z > rest[2] + CUBE_SIZE / 2 * (scales - 1) - search.max_sink
+        alive &= ~sim.step(targets, None, substeps)
+    alive &= sim.state[:, sim.cube_pos_index[2]] > cube_pos[:, 2] - search.max_sink
 
     fingertips = {m.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
     need = min(search.min_fingertips, len(fingertips))
@@ -123,8 +122,8 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
         alive[i] = len(touching & fingertips) >= need
 
     # Fingers closed onto a joint limit sit a few mrad past it (soft limits): store them at the limit.
-    q = np.clip(state[:, q_index], hand.lower, hand.upper)
-    rows = np.concatenate([q, state[:, cube_adr : cube_adr + 7]], axis=1)
+    rows = sim.grasp_rows()
+    rows[:, : hand.dof] = np.clip(rows[:, : hand.dof], hand.lower, hand.upper)
     grasps = {s: rows[alive & (scales == s)] for s in SCALE_BUCKETS}
     sim.close()
     empty = [s for s, g in grasps.items() if len(g) == 0]

@@ -15,7 +15,7 @@ from lerobot_get.hands import get_hand
 from lerobot_get.hands.spec import MOTOR_IDS, Hand
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.render import TaskRenderer
-from lerobot_get.sim.scene import CONTROL_DT
+from lerobot_get.sim.scene import CONTROL_DT, PHYSICS
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
 SLOTS = len(MOTOR_IDS)
@@ -34,7 +34,10 @@ class LeapCubeRotateEnv(gym.Env):
                  episode_steps: int = 400, render_mode: str | None = None, width: int = 320, height: int = 240):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if physics not in PHYSICS:
+            raise ValueError(f"unknown physics setting {physics!r} (choose from {', '.join(PHYSICS)})")
         self.hand = get_hand(hand)
+        self._max_episode_steps = episode_steps
         self.config = TaskConfig(physics=physics, episode_steps=episode_steps,
                                  randomization=Randomization(enabled=randomize, pushes=pushes))
         self.render_mode, self.width, self.height = render_mode, width, height
@@ -65,12 +68,14 @@ class LeapCubeRotateEnv(gym.Env):
         super().reset(seed=seed)
         if self._task is None:
             self._task = self._make_task(int(self.np_random.integers(2**31)))
-        elif seed is not None:
+        if seed is not None:  # the same seed gives the same episode, first reset or not
             self._task.rng = np.random.default_rng(seed)
         self._task.reset()
         return self._obs(), {"is_success": False}
 
     def step(self, action):
+        if self._task is None:
+            raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float64).reshape(-1)
         if action.shape != (SLOTS,):
             raise ValueError(f"action must have {SLOTS} values (one per motor id), got shape {action.shape}")
@@ -82,8 +87,10 @@ class LeapCubeRotateEnv(gym.Env):
     def render(self):
         if self.render_mode != "rgb_array":
             return None
+        if self._task is None:
+            raise RuntimeError("call reset() before render()")
         if self._renderer is None:
-            self._renderer = TaskRenderer(self._task, self.width, self.height)
+            self._renderer = TaskRenderer(self._task, 0, self.width, self.height)
         return self._renderer()
 
     def close(self):

@@ -13,20 +13,23 @@ from lerobot_get.hands.files import write_atomic
 
 
 class TaskRenderer:
-    """RGB frames (height, width, 3) of env ``i`` of a :class:`~lerobot_get.sim.task.CubeRotation`."""
+    """RGB frames (height, width, 3) of env ``env`` of a :class:`~lerobot_get.sim.task.CubeRotation`.
 
-    def __init__(self, task, width: int = 320, height: int = 240):
-        model = task.model
+    It draws from that env's own model, so the cube has the size its randomisation gave it.
+    """
+
+    def __init__(self, task, env: int = 0, width: int = 320, height: int = 240):
+        model = task.sim.models[env]
         model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
         model.vis.global_.offheight = max(model.vis.global_.offheight, height)
-        self.task = task
+        self.task, self.env = task, env
         self.renderer = mujoco.Renderer(model, height, width)
         self.camera = mujoco.MjvCamera()
         self.camera.distance, self.camera.azimuth, self.camera.elevation = 0.4, 150.0, -40.0
         self.camera.lookat[:] = task.palm_pos + np.array([0.0, 0.0, 0.06])
 
-    def __call__(self, i: int = 0) -> np.ndarray:
-        self.renderer.update_scene(self.task.sim.forward(i), self.camera)
+    def __call__(self) -> np.ndarray:
+        self.renderer.update_scene(self.task.sim.forward(self.env), self.camera)
         return self.renderer.render().copy()
 
     def close(self) -> None:

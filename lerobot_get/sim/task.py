@@ -51,6 +51,9 @@ class Randomization:
     push_scale: float = 10.0  # force ~ N(0, 1)·mass·push_scale, per axis
     push_decay: float = 0.9  # per push_decay_interval
     push_decay_interval: float = 0.08  # s
+    # GET-Zero (Isaac Gym) applies the push for one 1/120 s physics step per control step; the same
+    # impulse spread over our whole control step is the force times this.
+    push_duty: float = (1 / 120) / 0.05
 
 
 @dataclass
@@ -60,8 +63,8 @@ class TaskConfig:
     history: int = 3  # control steps stacked in the expert observation
     phase_period: float = 2.0  # s
     drop_height: float = 0.4  # world z of the cube centre below which it counts as dropped (palm at 0.5)
+    lost_distance: float = 0.3  # m between cube and palm beyond which the cube is off the hand: dropped
     max_qvel: float = 100.0  # |qvel| beyond this is a blow-up
-    max_cube_distance: float = 1.0  # m from the palm: a blow-up
     reward: RewardWeights = field(default_factory=RewardWeights)
     randomization: Randomization = field(default_factory=Randomization)
 
@@ -81,17 +84,14 @@ class CubeRotation:
         self.auto_reset = auto_reset
         self.rng = np.random.default_rng(seed)
         self.model = build_scene(hand, self.config.physics).compile()
-        self.sim = BatchSim(self.model, num_envs, threads)
+        self.sim = BatchSim(self.model, num_envs, hand.joint_names, threads)
         self.substeps = PHYSICS[self.config.physics].substeps
         m = self.model
         self.dof = hand.dof
         self.lower, self.upper = hand.lower, hand.upper
-        self.q_index = np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]) + self.sim.qpos.start
-        self.qd_index = np.array([m.jnt_dofadr[m.joint(n).id] for n in hand.joint_names]) + self.sim.qvel.start
-        cube_joint = m.joint("cube").id
-        self.cube_pos_index = self.sim.qpos.start + m.jnt_qposadr[cube_joint] + np.arange(3)
-        self.cube_quat_index = self.sim.qpos.start + m.jnt_qposadr[cube_joint] + 3 + np.arange(4)
-        self.cube_vel_index = self.sim.qvel.start + m.jnt_dofadr[cube_joint] + np.arange(6)  # lin (world), ang (local)
+        sim = self.sim
+        self.q_index, self.qd_index = sim.q_index, sim.qd_index
+        self.cube_pos_index, self.cube_quat_index, self.cube_vel_index = sim.cube_pos_index, sim.cube_quat_index, sim.cube_vel_index
         actuators = [m.actuator(n).id for n in hand.joint_names]
         self.kp = m.actuator_gainprm[actuators, 0]
         self.kv = -m.actuator_biasprm[actuators, 2]
@@ -99,6 +99,7 @@ class CubeRotation:
         data = mujoco.MjData(m)
         mujoco.mj_forward(m, data)
         self.palm_pos = data.body(hand.base_link).xpos.copy()
+        self.palm_rot = data.body(hand.base_link).xmat.reshape(3, 3).copy()  # palm frame -> world
 
         self.grasps = {s: np.asarray(grasps[s]) for s in SCALE_BUCKETS}
         width = hand.dof + 7
@@ -160,7 +161,7 @@ class CubeRotation:
         """Privileged critic input: the expert observation plus cube state, joint velocities and cube parameters."""
         vel = self.sim.state[:, self.cube_vel_index]
         return np.concatenate([
-            self.observation(), self.cube_pos - self.palm_pos, self.cube_quat, np.clip(vel, -10, 10),
+            self.observation(), (self.cube_pos - self.palm_pos) @ self.palm_rot, self.cube_quat, np.clip(vel, -10, 10),
             np.clip(self.qd, -20, 20), self.torque, self.yaw_rate[:, None],
             np.stack([self.cube_scale, self.cube_mass, self.cube_friction], axis=1),
         ], axis=1)
@@ -179,27 +180,21 @@ class CubeRotation:
             push = self.rng.random(self.num_envs) < rand.push_probability
             fresh = self.rng.standard_normal((self.num_envs, 3)) * (self.cube_mass * rand.push_scale)[:, None]
             self.cube_force[push] = fresh[push]
-        time_before = self.sim.state[:, 0].copy()
-        self.sim.step(self.target, self.cube_force, self.substeps)
+        diverged = self.sim.step(self.target, self.cube_force * rand.push_duty, self.substeps, cfg.max_qvel)
         self.progress += 1
-
         state = self.sim.state
-        # mj_step resets an unstable MjData to its initial state: time falling behind gives it away.
-        expected_time = time_before + self.substeps * self.model.opt.timestep
-        diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
-                    | (np.abs(state[:, self.sim.qvel]) > cfg.max_qvel).any(axis=1)
-                    | (np.linalg.norm(self.cube_pos - self.palm_pos, axis=1) > cfg.max_cube_distance))
-        if diverged.any():
-            state[diverged] = np.nan_to_num(state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
 
         quat = self.cube_quat
         self.yaw_rate = np.where(diverged, 0.0, yaw_delta(self.cube_quat_prev, quat) / CONTROL_DT)
         self.cube_quat_prev = quat.copy()
         q, qd = self.q, self.qd
         self.torque = np.clip(self.kp * (self.target - q) - self.kv * qd, -self.torque_limit, self.torque_limit)
-        dropped = (self.cube_pos[:, 2] < cfg.drop_height) & ~diverged
+        lost = np.linalg.norm(self.cube_pos - self.palm_pos, axis=1) > cfg.lost_distance
+        dropped = ((self.cube_pos[:, 2] < cfg.drop_height) | lost) & ~diverged
         terms = self.reward_terms(self.yaw_rate, dropped | diverged, state[:, self.cube_vel_index[:3]], q, self.torque)
-        reward = np.where(diverged, cfg.reward.drop, sum(terms.values()))
+        for name, term in terms.items():  # a blown-up state's terms mean nothing: only the drop penalty counts
+            terms[name] = np.where(diverged, cfg.reward.drop if name == "drop" else 0.0, term)
+        reward = sum(terms.values())
 
         counted = self.progress > SKIP_AFTER_RESET
         yaw_step = np.where(counted & ~diverged, self.yaw_rate * CONTROL_DT, 0.0)
@@ -244,12 +239,7 @@ class CubeRotation:
             self.sim.set_cube(i, scale, mass, friction, com)
             self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction
             grasps = self.grasps[bucket]
-            grasp = grasps[self.rng.integers(len(grasps))]
-            row = self.sim.state[i]
-            row[:] = 0.0
-            row[self.q_index] = grasp[: self.dof]
-            row[self.cube_pos_index] = grasp[self.dof : self.dof + 3]
-            row[self.cube_quat_index] = grasp[self.dof + 3 :]
+            self.sim.set_grasps(np.array([i]), grasps[self.rng.integers(len(grasps))][None])
         # Settled grasps can sit a hair past a joint limit (soft limits): targets stay inside.
         self.q_init[envs] = self.sim.state[envs][:, self.q_index]
         self.target[envs] = np.clip(self.q_init[envs], self.lower, self.upper)

@@ -1,0 +1,60 @@
+"""Train experts for many hands and seeds; keep the best seed per hand; mark hands below GET-Zero's bar.
+
+Layout under ``out``: ``<hand>/seed<k>/`` (one training each: checkpoint, tensorboard, manifest) and
+``<hand>/best/`` (``policy.pt`` + ``manifest.json`` of the best finished seed, the shippable part).
+A re-run skips finished seeds and resumes interrupted ones; ``shard=(i, n)`` takes every n-th hand
+starting at i, so machines or job-array tasks split a list without talking to each other.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+from lerobot_get.experts.train import PASS_DEG_PER_S, ExpertConfig, train_expert
+from lerobot_get.hands import get_hand
+from lerobot_get.hands.errors import HandError
+from lerobot_get.hands.files import write_atomic
+
+
+def parse_shard(text: str) -> tuple[int, int]:
+    try:
+        i, n = (int(x) for x in text.split("/"))
+    except ValueError:
+        raise HandError(f"--shard must look like i/n (e.g. 0/4), got {text!r}") from None
+    if n < 1 or not 0 <= i < n:
+        raise HandError(f"--shard {text!r}: need 0 <= i < n")
+    return i, n
+
+
+def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
+         iterations: int = 2000, minutes: float | None = None, config: ExpertConfig | None = None,
+         progress: bool = True) -> list[dict]:
+    """Returns one summary per hand of this shard: best seed, its score, and whether it passes."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    i, n = shard
+    summaries = []
+    for hand_id in hand_ids[i::n]:
+        hand = get_hand(hand_id)
+        manifests = []
+        for seed in range(seeds):
+            run = out / hand.id / f"seed{seed}"
+            if (run / "manifest.json").exists():
+                manifests.append(json.loads((run / "manifest.json").read_text()))
+                continue
+            manifests.append(train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
+                                          resume=(run / "checkpoint.pt").exists(), config=config, progress=progress))
+        best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
+        best_dir = out / hand.id / "best"
+        best_dir.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(out / hand.id / f"seed{best['seed']}" / "policy.pt", best_dir / ".policy.pt.tmp")
+        (best_dir / ".policy.pt.tmp").replace(best_dir / "policy.pt")
+        write_atomic(best_dir / "manifest.json", json.dumps(best, indent=1) + "\n")
+        summaries.append({"hand": hand.id, "best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
+                          "drops_per_min": best["score"]["drops_per_min"],
+                          "passes": best["score"]["deg_per_s"] >= PASS_DEG_PER_S,
+                          "seeds": {m["seed"]: m["score"]["deg_per_s"] for m in manifests}})
+    write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")
+    return summaries

@@ -1,0 +1,76 @@
+"""A trained expert as a policy: TorchScript from rsl-rl's exporter (observation normaliser folded in)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from lerobot_get.hands.errors import HandError
+from lerobot_get.hands.spec import Hand
+from lerobot_get.paths import SHIPPED_EXPERTS
+
+
+class ExpertPolicy:
+    """Deterministic actions (envs, dof) in [-1, 1] from expert observations (envs, obs_dim)."""
+
+    def __init__(self, module: torch.nn.Module, num_envs: int):
+        self.module = module.eval()
+        self.num_envs = num_envs
+
+    @classmethod
+    def from_module(cls, model, num_envs: int) -> ExpertPolicy:
+        """From an rsl-rl ``MLPModel`` being trained (its JIT-compatible twin, without scripting)."""
+        return cls(model.as_jit(), num_envs)
+
+    @classmethod
+    def load(cls, path: str | Path, num_envs: int, hand: Hand | None = None) -> ExpertPolicy:
+        path = Path(path)
+        manifest = path.with_name("manifest.json")
+        if hand is not None and manifest.exists():
+            trained = json.loads(manifest.read_text())
+            if trained.get("joint_names") != hand.joint_names:
+                raise HandError(f"expert {path} was trained on hand {trained.get('hand')} "
+                                f"(joints {trained.get('joint_names')}); hand {hand.id} has joints {hand.joint_names}")
+        try:
+            module = torch.jit.load(str(path), map_location="cpu")
+        except (RuntimeError, ValueError, OSError) as e:
+            raise HandError(f"expert checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
+        return cls(module, num_envs)
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        with torch.inference_mode():
+            try:
+                action = self.module(torch.as_tensor(obs, dtype=torch.float32))
+            except RuntimeError as e:  # e.g. an expert of another hand: wrong observation size
+                raise HandError(f"expert cannot act on observations of shape {tuple(obs.shape)}: "
+                                f"{str(e).splitlines()[0]}") from None
+        return np.clip(action.numpy(), -1.0, 1.0)
+
+
+def export_policy(runner, path: Path) -> Path:
+    """Write the runner's current actor as TorchScript, atomically."""
+    tmp = path.with_name(f".{path.name}.tmp")
+    runner.export_policy_to_jit(str(path.parent), tmp.name)
+    os.replace(tmp, path)
+    return path
+
+
+def resolve_expert(spec: str) -> Path:
+    """``expert:ID`` (a shipped expert) or a path to ``policy.pt`` or the folder holding it."""
+    if spec.startswith("expert:"):
+        path = SHIPPED_EXPERTS / spec.removeprefix("expert:") / "policy.pt"
+        if not path.exists():
+            shipped = sorted(p.name for p in SHIPPED_EXPERTS.glob("*") if (p / "policy.pt").exists())
+            raise HandError(f"no shipped expert for hand {spec.removeprefix('expert:')!r} "
+                            f"(shipped: {', '.join(shipped) or 'none'})")
+        return path
+    path = Path(spec)
+    if path.is_dir():
+        path = path / "policy.pt"
+    if not path.exists():
+        raise HandError(f"expert checkpoint {path} does not exist")
+    return path

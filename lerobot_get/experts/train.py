@@ -1,0 +1,196 @@
+"""One resumable PPO training of a per-hand expert with rsl-rl's ``OnPolicyRunner``.
+
+The runner learns in short chunks; between chunks we show progress (training yaw rate), evaluate the
+deterministic policy on a quick version of the metric (the learning curve), and checkpoint every few
+minutes, so an interruption loses at most one checkpoint interval. rsl-rl's own console report goes
+to ``train.log``; its tensorboard scalars to ``tb/``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import json
+import os
+import subprocess
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import torch
+from rsl_rl.runners import OnPolicyRunner
+from tqdm import tqdm
+
+from lerobot_get.experts.policy import ExpertPolicy, export_policy
+from lerobot_get.experts.vec_env import RotationVecEnv
+from lerobot_get.hands.files import write_atomic
+from lerobot_get.hands.spec import Hand
+from lerobot_get.sim.evaluate import evaluate
+from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.task import CubeRotation, TaskConfig
+
+PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
+
+
+@dataclass
+class ExpertConfig:
+    num_envs: int = 512
+    steps_per_env: int = 24
+    actor_hidden: tuple[int, ...] = (512, 256, 128)
+    critic_hidden: tuple[int, ...] = (512, 256, 128)
+    init_std: float = 0.5
+    learning_rate: float = 1e-3
+    desired_kl: float = 0.01
+    epochs: int = 5
+    mini_batches: int = 4
+    gamma: float = 0.99
+    lam: float = 0.95
+    entropy_coef: float = 0.0
+    pushes: bool = True
+    threads: int = 2
+    chunk_iterations: int = 5
+    checkpoint_minutes: float = 3.0
+    eval_minutes: float = 2.0
+    eval_envs: int = 64  # quick evaluations for the learning curve
+    eval_steps: int = 200
+    final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
+    final_eval_steps: int = 500
+    task: TaskConfig = field(default_factory=TaskConfig)
+
+    def rsl_rl(self) -> dict:
+        """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
+        return copy.deepcopy({
+            "num_steps_per_env": self.steps_per_env,
+            "save_interval": 10**9,  # checkpoints are ours (atomic, by wall time)
+            "obs_groups": {"actor": ["policy"], "critic": ["policy", "critic"]},
+            "check_for_nan": True,
+            "algorithm": {"class_name": "PPO", "learning_rate": self.learning_rate, "schedule": "adaptive",
+                          "desired_kl": self.desired_kl, "num_learning_epochs": self.epochs,
+                          "num_mini_batches": self.mini_batches, "gamma": self.gamma, "lam": self.lam,
+                          "entropy_coef": self.entropy_coef, "clip_param": 0.2, "value_loss_coef": 1.0,
+                          "max_grad_norm": 1.0},
+            "actor": {"class_name": "MLPModel", "hidden_dims": list(self.actor_hidden), "activation": "elu",
+                      "obs_normalization": True,
+                      "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": self.init_std}},
+            "critic": {"class_name": "MLPModel", "hidden_dims": list(self.critic_hidden), "activation": "elu",
+                       "obs_normalization": True},
+        })
+
+
+def _commit() -> str | None:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
+                             cwd=Path(__file__).resolve().parent)
+        return out.stdout.strip() or None
+    except (OSError, subprocess.SubprocessError):
+        return None
+
+
+def _write_json(path: Path, data: dict) -> None:
+    write_atomic(path, json.dumps(data, indent=1) + "\n")
+
+
+def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 2000, minutes: float | None = None,
+                 resume: bool = False, config: ExpertConfig | None = None, progress: bool = True) -> dict:
+    """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``."""
+    config = config or ExpertConfig()
+    out = Path(out)
+    checkpoint, state_file = out / "checkpoint.pt", out / "progress.json"
+    if not resume and (checkpoint.exists() or (out / "manifest.json").exists()):
+        raise FileExistsError(f"{out} already holds a training run; pass --resume to continue it or choose another --out")
+    out.mkdir(parents=True, exist_ok=True)
+    torch.manual_seed(seed)
+    torch.set_num_threads(config.threads)
+
+    task_config = copy.deepcopy(config.task)
+    task_config.randomization.pushes = config.pushes
+    grasps = load_grasps(hand, task_config.physics, threads=config.threads, progress=progress)
+    task = CubeRotation(hand, grasps, config.num_envs, task_config, seed=seed, threads=config.threads)
+    env = RotationVecEnv(task)
+    with open(out / "train.log", "a") as log, contextlib.redirect_stdout(log):  # it prints the networks
+        runner = OnPolicyRunner(env, config.rsl_rl(), log_dir=str(out / "tb"), device="cpu")
+
+    state = {"hand": hand.id, "seed": seed, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
+             "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
+    if resume and checkpoint.exists():
+        runner.load(str(checkpoint))
+        state = json.loads(state_file.read_text())
+        runner.current_learning_iteration = state["iteration"]
+    steps_per_iteration = config.num_envs * config.steps_per_env
+    deadline = None if minutes is None else minutes * 60
+
+    def quick_eval() -> dict:
+        policy = runner.get_inference_policy()
+        result = evaluate(hand, lambda e: ExpertPolicy.from_module(policy, e.num_envs), envs=config.eval_envs,
+                          steps=config.eval_steps, seed=12321, physics=task_config.physics,
+                          threads=config.threads, progress=False)
+        runner.alg.train_mode()
+        return result
+
+    def save() -> None:
+        tmp = out / ".checkpoint.pt.tmp"
+        with contextlib.redirect_stdout(open(os.devnull, "w")):
+            runner.save(str(tmp))
+        os.replace(tmp, checkpoint)
+        _write_json(state_file, state)
+
+    last_checkpoint = last_eval = time.monotonic()
+    started = time.monotonic() - state["wall_s"]
+    bar = tqdm(total=iterations, initial=state["iteration"], desc=f"expert {hand.id} seed {seed}", unit="it",
+               disable=not progress)
+    with open(out / "train.log", "a") as log:
+        while state["iteration"] < iterations and (deadline is None or state["wall_s"] < deadline):
+            chunk = min(config.chunk_iterations, iterations - state["iteration"])
+            with contextlib.redirect_stdout(log):
+                runner.learn(chunk)
+            runner.current_learning_iteration += 1  # learn() leaves it at the last finished iteration
+            for stale in (out / "tb").glob("model_*.pt"):
+                stale.unlink()
+            state["iteration"] += chunk
+            state["env_steps"] += chunk * steps_per_iteration
+            state["wall_s"] = time.monotonic() - started
+            bar.update(chunk)
+            bar.set_postfix(train_deg_s=f"{env.take_yaw_rate():.1f}", divergences=task.divergences)
+            now = time.monotonic()
+            if now - last_eval >= config.eval_minutes * 60 or state["iteration"] >= iterations:
+                result = quick_eval()
+                state["wall_s"] = time.monotonic() - started
+                point = {"wall_s": round(state["wall_s"], 1), "env_steps": state["env_steps"],
+                         "deg_per_s": result["deg_per_s"], "drops_per_min": result["drops_per_min"]}
+                state["curve"].append(point)
+                _log_curve(out, point)
+                if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
+                    state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
+                bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} min, "
+                          f"{state['env_steps'] / 1e6:.2f}M steps")
+                last_eval = time.monotonic()
+            if now - last_checkpoint >= config.checkpoint_minutes * 60:
+                save()
+                last_checkpoint = time.monotonic()
+    bar.close()
+    save()
+    export_policy(runner, out / "policy.pt")
+
+    final = evaluate(hand, lambda e: ExpertPolicy.load(out / "policy.pt", e.num_envs, hand),
+                     envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0, physics=task_config.physics, threads=config.threads, progress=progress)
+    task.close()
+    manifest = {
+        "hand": hand.id, "seed": seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
+        "wall_time_s": round(state["wall_s"], 1), "time_to_12_deg_s": state["time_to_pass_s"],
+        "steps_to_12_deg_s": state["steps_to_pass"], "commit": _commit(), "score": final,
+        "passes": final["deg_per_s"] >= PASS_DEG_PER_S, "divergences": task.divergences,
+        "obs_dim": task.observation().shape[1], "dof": hand.dof, "joint_names": hand.joint_names,
+        "config": asdict(config), "curve": state["curve"],
+    }
+    _write_json(out / "manifest.json", manifest)
+    return manifest
+
+
+def _log_curve(out: Path, point: dict) -> None:
+    from torch.utils.tensorboard import SummaryWriter
+
+    with SummaryWriter(log_dir=str(out / "tb")) as writer:
+        writer.add_scalar("Eval/deg_per_s", point["deg_per_s"], point["env_steps"])
+        writer.add_scalar("Eval/deg_per_s_vs_wall_s", point["deg_per_s"], int(point["wall_s"]))
+        writer.add_scalar("Eval/drops_per_min", point["drops_per_min"], point["env_steps"])
+

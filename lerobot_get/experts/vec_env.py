@@ -1,0 +1,65 @@
+"""The cube-rotation task as an rsl-rl ``VecEnv`` (TensorDict observations, same-step auto-reset)."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from lerobot_get.sim.scene import CONTROL_DT
+from lerobot_get.sim.task import CubeRotation
+
+
+class RotationVecEnv(VecEnv):
+    """Observation groups: ``policy`` (the expert's proprioception) and ``critic`` (privileged)."""
+
+    def __init__(self, task: CubeRotation):
+        self.task = task
+        self.num_envs = task.num_envs
+        self.num_actions = task.dof
+        self.max_episode_length = task.config.episode_steps
+        self.device = "cpu"
+        self.cfg = {"hand": task.hand.id, "num_envs": task.num_envs, "physics": task.config.physics}
+        self.yaw_sum = 0.0  # rad over counted env-steps since the last read, for progress displays
+        self.yaw_steps = 0
+
+    @property
+    def episode_length_buf(self) -> torch.Tensor:
+        # Shares memory with the task's step counter, so it is always current.
+        return torch.from_numpy(self.task.progress)
+
+    @episode_length_buf.setter
+    def episode_length_buf(self, value: torch.Tensor) -> None:
+        self.task.progress[:] = np.clip(value.cpu().numpy(), 0, self.max_episode_length - 1)
+
+    def get_observations(self) -> TensorDict:
+        return self._observations(self.task.observation())
+
+    def _observations(self, obs: np.ndarray) -> TensorDict:
+        return TensorDict(
+            {"policy": torch.from_numpy(obs).float(), "critic": torch.from_numpy(self.task.critic_observation()).float()},
+            batch_size=[self.num_envs],
+        )
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        action = actions.detach().clamp(-1.0, 1.0).cpu().numpy()
+        obs, reward, terminated, truncated, info = self.task.step(action)
+        self.yaw_sum += float(info["yaw_step"].sum())
+        self.yaw_steps += self.num_envs
+        extras = {
+            "time_outs": torch.from_numpy(truncated),
+            "log": {
+                "/yaw_rate_deg_per_s": float(np.degrees(info["yaw_step"].mean() / CONTROL_DT)),
+                "/drops_per_env_step": float(info["dropped"].mean()),
+                "/divergences_total": float(self.task.divergences),
+                **{f"/reward_{k}": float(v.mean()) for k, v in info["terms"].items()},
+            },
+        }
+        return self._observations(obs), torch.from_numpy(reward).float(), torch.from_numpy(terminated | truncated).long(), extras
+
+    def take_yaw_rate(self) -> float:
+        """Mean training yaw rate (deg/s) since the last call."""
+        rate = np.degrees(self.yaw_sum / max(self.yaw_steps, 1) / CONTROL_DT)
+        self.yaw_sum, self.yaw_steps = 0.0, 0
+        return float(rate)
