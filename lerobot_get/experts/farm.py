@@ -55,6 +55,6 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         summaries.append({"hand": hand.id, "best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
                           "drops_per_min": best["score"]["drops_per_min"],
                           "passes": best["score"]["deg_per_s"] >= PASS_DEG_PER_S,
-                          "seeds": {m["seed"]: m["score"]["deg_per_s"] for m in manifests}})
+                          "seeds": {str(m["seed"]): m["score"]["deg_per_s"] for m in manifests}})
     write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")
     return summaries

@@ -13,6 +13,7 @@ import copy
 import json
 import os
 import subprocess
+import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -161,8 +162,9 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 2
                 _log_curve(out, point)
                 if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
                     state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
-                bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} min, "
-                          f"{state['env_steps'] / 1e6:.2f}M steps")
+                if progress:
+                    bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} "
+                              f"min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
                 last_eval = time.monotonic()
             if now - last_checkpoint >= config.checkpoint_minutes * 60:
                 save()

@@ -1,0 +1,99 @@
+"""Experts: the rsl-rl VecEnv contract, a tiny resumable training, loading for eval, the farm."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from lerobot_get.cli import main
+from lerobot_get.experts.farm import farm, parse_shard
+from lerobot_get.experts.policy import ExpertPolicy
+from lerobot_get.experts.train import ExpertConfig, train_expert
+from lerobot_get.experts.vec_env import RotationVecEnv
+from lerobot_get.hands import HandError, get_hand
+from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, TaskConfig
+
+TINY = dict(num_envs=16, steps_per_env=4, actor_hidden=(32,), critic_hidden=(32,), chunk_iterations=2,
+            eval_envs=4, eval_steps=10, final_eval_envs=4, final_eval_steps=10, eval_minutes=0.0,
+            checkpoint_minutes=0.0)
+
+
+def test_vec_env_contract(small_grasps):
+    task = CubeRotation(get_hand("139"), small_grasps("139"), 4, TaskConfig(episode_steps=6), seed=0)
+    env = RotationVecEnv(task)
+    obs = env.get_observations()
+    assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (4, 3 * (2 * 11 + 2))
+    assert obs["policy"].dtype == torch.float32 and obs["critic"].shape[1] > obs["policy"].shape[1]
+    target = task.target.copy()
+    obs, reward, dones, extras = env.step(torch.full((4, 11), 5.0))  # the env clips actions
+    np.testing.assert_allclose(task.target, np.minimum(target + ACTION_SCALE, task.upper))
+    assert reward.shape == (4,) and dones.shape == (4,) and extras["time_outs"].shape == (4,)
+    assert all(k.startswith("/") for k in extras["log"])
+    env.episode_length_buf = torch.tensor([5, 0, 0, 5])  # read fresh: the task's counter itself
+    assert task.progress.tolist() == [5, 0, 0, 5]
+    _, _, dones, extras = env.step(torch.zeros(4, 11))
+    assert dones.tolist() == [1, 0, 0, 1] and extras["time_outs"].tolist() == [True, False, False, True]
+    assert env.episode_length_buf.tolist() == [0, 1, 1, 0]
+    task.close()
+
+
+def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
+    hand = get_hand("139")
+    out = tmp_path / "run"
+    first = train_expert(hand, out, seed=1, iterations=2, config=ExpertConfig(**TINY), progress=False)
+    assert first["iterations"] == 2 and first["env_steps"] == 2 * 16 * 4 and first["hand"] == "139"
+    assert set(first) >= {"seed", "wall_time_s", "time_to_12_deg_s", "commit", "score", "passes", "curve"}
+    assert np.isfinite(first["score"]["deg_per_s"]) and (out / "policy.pt").exists() and (out / "tb").is_dir()
+    with pytest.raises(FileExistsError, match="pass --resume"):
+        train_expert(hand, out, seed=1, iterations=4, config=ExpertConfig(**TINY), progress=False)
+    resumed = train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
+    assert resumed["iterations"] == 4 and resumed["env_steps"] == 4 * 16 * 4
+    assert resumed["wall_time_s"] >= first["wall_time_s"] and len(resumed["curve"]) > len(first["curve"])
+    checkpoint = torch.load(out / "checkpoint.pt", weights_only=False)
+    assert checkpoint["iter"] == 4
+
+    policy = ExpertPolicy.load(out / "policy.pt", 3, hand)
+    action = policy(np.zeros((3, json.loads((out / "manifest.json").read_text())["obs_dim"])))
+    assert action.shape == (3, 11) and (np.abs(action) <= 1).all()
+    with pytest.raises(HandError, match="was trained on hand 139"):
+        ExpertPolicy.load(out / "policy.pt", 3, get_hand("001"))
+
+    assert main(["eval", "--hand", "139", "--policy", str(out), "--envs", "3", "--steps", "8", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["policy"] == str(out)
+    assert main(["eval", "--hand", "001", "--policy", str(out / "policy.pt"), "--envs", "2", "--steps", "8"]) == 2
+    assert "was trained on hand 139" in capsys.readouterr().err
+    (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
+    assert main(["eval", "--hand", "139", "--policy", str(tmp_path / "broken.pt"), "--envs", "2", "--steps", "8"]) == 2
+    assert "cannot be loaded" in capsys.readouterr().err
+
+
+def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path):
+    config = ExpertConfig(**TINY)
+    summaries = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)
+    assert [s["hand"] for s in summaries] == ["140"]  # shard 1/2 of two hands
+    assert not (tmp_path / "139").exists()
+    best = json.loads((tmp_path / "140" / "best" / "manifest.json").read_text())
+    scores = {int(k): v for k, v in summaries[0]["seeds"].items()}
+    assert best["score"]["deg_per_s"] == max(scores.values()) and best["seed"] == summaries[0]["best_seed"]
+    assert (tmp_path / "140" / "best" / "policy.pt").exists()
+    assert summaries[0]["passes"] == (best["score"]["deg_per_s"] >= 12.0)
+    stamp = (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns
+    again = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)
+    assert again == summaries and (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns == stamp
+    assert json.loads((tmp_path / "farm-1-of-2.json").read_text()) == summaries
+
+
+@pytest.mark.parametrize("text", ["1", "2/2", "a/b", "-1/3", "0/0"])
+def test_bad_shards(text):
+    with pytest.raises(HandError, match="--shard"):
+        parse_shard(text)
+
+
+def test_expert_cli_errors(capsys, tmp_path):
+    assert main(["expert", "train", "--hand", "139", "--envs", "0"]) == 2
+    assert "--envs and --iterations must be >= 1" in capsys.readouterr().err
+    assert main(["expert", "farm", "--hands", "139", "--shard", "5/2"]) == 2
+    assert "--shard '5/2'" in capsys.readouterr().err
+    assert main(["eval", "--hand", "139", "--policy", "expert:999"]) == 2
+    assert "no shipped expert for hand '999'" in capsys.readouterr().err
