@@ -240,7 +240,7 @@ def cmd_expert_farm(args) -> None:
         raise HandError(f"--seeds must be >= 1, got {args.seeds}")
     config = _expert_config(args)
     summaries = farm(_hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
-                     minutes=args.minutes, config=config, progress=not args.json)
+                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship)
     if args.json:
         print(json.dumps(summaries))
         return
@@ -278,6 +278,14 @@ def cmd_eval(args) -> None:
     print(f"hand {result['hand']}, policy {args.policy}, {args.physics} physics: {result['deg_per_s']:.2f} deg/s, "
           f"{result['drops_per_min']:.2f} drops/min ({args.envs} envs x {args.steps} steps, seed {args.seed}, "
           f"{result['divergences']} divergences)")
+
+
+def cmd_expert_plot(args) -> None:
+    from lerobot_get.experts.plot import plot_curves
+
+    if Path(args.out).suffix.lower() != ".png":
+        raise HandError(f"--out must name a .png file, got {args.out!r}")
+    print(f"wrote {plot_curves([Path(r) for r in args.runs], Path(args.out))}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -357,12 +365,19 @@ def build_parser() -> argparse.ArgumentParser:
             p.add_argument("--seeds", type=int, default=3)
             p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
             p.add_argument("--out", default="outputs/experts")
+            p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
+                                          "(e.g. checkpoints/experts)")
             p.set_defaults(func=cmd_expert_farm)
         p.add_argument("--iterations", type=int, default=2000, help="PPO iterations (512 envs x 24 steps each)")
         p.add_argument("--minutes", type=float, help="stop after this much training wall time")
         p.add_argument("--envs", type=int, default=512)
         p.add_argument("--threads", type=int, default=2)
         p.add_argument("--json", action="store_true")
+
+    p = es.add_parser("plot", help="learning curves of runs (deg/s vs wall time and env steps) as a PNG")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run folders (with manifest.json or progress.json)")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_expert_plot)
 
     p = sub.add_parser("eval", help="the paper's metric: cube yaw rate (deg/s) and drops/min")
     p.add_argument("--hand", required=True)

@@ -63,6 +63,11 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out)["policy"] == str(out)
     assert main(["eval", "--hand", "001", "--policy", str(out / "policy.pt"), "--envs", "2", "--steps", "8"]) == 2
     assert "was trained on hand 139" in capsys.readouterr().err
+    assert main(["expert", "plot", str(out), "--out", str(tmp_path / "curve.png")]) == 0
+    assert (tmp_path / "curve.png").read_bytes()[:4] == b"\x89PNG"
+    capsys.readouterr()
+    assert main(["expert", "plot", str(tmp_path), "--out", str(tmp_path / "c.png")]) == 2
+    assert "is not an expert run folder" in capsys.readouterr().err
     (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
     assert main(["eval", "--hand", "139", "--policy", str(tmp_path / "broken.pt"), "--envs", "2", "--steps", "8"]) == 2
     assert "cannot be loaded" in capsys.readouterr().err
@@ -70,13 +75,17 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
 
 def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path):
     config = ExpertConfig(**TINY)
-    summaries = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)
+    summaries = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False,
+                     ship=tmp_path / "ship")
     assert [s["hand"] for s in summaries] == ["140"]  # shard 1/2 of two hands
     assert not (tmp_path / "139").exists()
     best = json.loads((tmp_path / "140" / "best" / "manifest.json").read_text())
     scores = {int(k): v for k, v in summaries[0]["seeds"].items()}
     assert best["score"]["deg_per_s"] == max(scores.values()) and best["seed"] == summaries[0]["best_seed"]
     assert (tmp_path / "140" / "best" / "policy.pt").exists()
+    shipped = tmp_path / "ship" / "140"
+    assert json.loads((shipped / "manifest.json").read_text()) == best
+    assert (shipped / "policy.pt").read_bytes() == (tmp_path / "140" / "best" / "policy.pt").read_bytes()
     assert summaries[0]["passes"] == (best["score"]["deg_per_s"] >= 12.0)
     stamp = (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns
     again = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)

@@ -30,8 +30,9 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
          iterations: int = 2000, minutes: float | None = None, config: ExpertConfig | None = None,
-         progress: bool = True) -> list[dict]:
-    """Returns one summary per hand of this shard: best seed, its score, and whether it passes."""
+         progress: bool = True, ship: str | Path | None = None) -> list[dict]:
+    """Returns one summary per hand of this shard: best seed, its score, and whether it passes.
+    With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     i, n = shard
@@ -47,11 +48,11 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
             manifests.append(train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
                                           resume=(run / "checkpoint.pt").exists(), config=config, progress=progress))
         best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
-        best_dir = out / hand.id / "best"
-        best_dir.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(out / hand.id / f"seed{best['seed']}" / "policy.pt", best_dir / ".policy.pt.tmp")
-        (best_dir / ".policy.pt.tmp").replace(best_dir / "policy.pt")
-        write_atomic(best_dir / "manifest.json", json.dumps(best, indent=1) + "\n")
+        for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship else []):
+            target.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(out / hand.id / f"seed{best['seed']}" / "policy.pt", target / ".policy.pt.tmp")
+            (target / ".policy.pt.tmp").replace(target / "policy.pt")
+            write_atomic(target / "manifest.json", json.dumps(best, indent=1) + "\n")
         summaries.append({"hand": hand.id, "best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
                           "drops_per_min": best["score"]["drops_per_min"],
                           "passes": best["score"]["deg_per_s"] >= PASS_DEG_PER_S,
