@@ -37,8 +37,9 @@ PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 class ExpertConfig:
     num_envs: int = 512
     steps_per_env: int = 24
-    actor_hidden: tuple[int, ...] = (512, 256, 128)
-    critic_hidden: tuple[int, ...] = (512, 256, 128)
+    # [512, 256, 128] (the prototype's) made the PPO update 4x slower on 2 cores for no gain seen.
+    actor_hidden: tuple[int, ...] = (256, 128)
+    critic_hidden: tuple[int, ...] = (256, 128)
     init_std: float = 0.5
     learning_rate: float = 1e-3
     desired_kl: float = 0.01
@@ -51,7 +52,7 @@ class ExpertConfig:
     threads: int = 2
     chunk_iterations: int = 5
     checkpoint_minutes: float = 3.0
-    eval_minutes: float = 2.0
+    eval_minutes: float = 1.5
     eval_envs: int = 64  # quick evaluations for the learning curve
     eval_steps: int = 200
     final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
