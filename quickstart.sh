@@ -17,4 +17,6 @@ echo; echo "== simulator: grasp cache of hand 139 (made once, then cached)"; $LG
 echo; echo "== the paper's metric (100 envs x 500 steps) for the baselines on 139; a GIF of the gait"
 $LG eval --hand 139 --policy zero
 $LG eval --hand 139 --policy gait --gif "$OUT/gait_139.gif"
+echo; echo "== the shipped PPO expert for the full hand (checkpoints/experts/001), and a GIF of it"
+$LG eval --hand 001 --policy expert:001 --gif "$OUT/expert_001.gif"
 echo "done: files in $OUT"
