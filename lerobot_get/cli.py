@@ -204,8 +204,8 @@ def _policy_factory(spec: str):
 def _expert_config(args):
     from lerobot_get.experts.train import ExpertConfig
 
-    if getattr(args, "seed", 0) < 0:
-        raise HandError(f"--seed must be >= 0, got {args.seed}")
+    if getattr(args, "seed", 0) < 0 or args.threads < 1:
+        raise HandError(f"--seed must be >= 0 and --threads >= 1, got seed {getattr(args, 'seed', 0)}, threads {args.threads}")
     if args.envs < 1 or args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
         raise HandError(f"--envs and --iterations must be >= 1 and --minutes > 0, got envs {args.envs}, "
                         f"iterations {args.iterations}, minutes {args.minutes}")
@@ -221,7 +221,7 @@ def cmd_expert_train(args) -> None:
     try:
         manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
                                 resume=args.resume, config=config, progress=not args.json)
-    except FileExistsError as e:
+    except (FileExistsError, FileNotFoundError) as e:
         raise HandError(str(e)) from None
     if args.json:
         print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
@@ -252,9 +252,9 @@ def cmd_expert_farm(args) -> None:
 def cmd_eval(args) -> None:
     from lerobot_get.sim.evaluate import evaluate
 
-    if args.envs < 1 or args.steps <= 3 or args.seed < 0:
-        raise HandError(f"--envs must be >= 1, --steps > 3 and --seed >= 0, got envs {args.envs}, steps {args.steps}, "
-                        f"seed {args.seed}")
+    if args.envs < 1 or args.steps <= 3 or args.seed < 0 or args.threads < 1:
+        raise HandError(f"--envs must be >= 1, --steps > 3, --seed >= 0 and --threads >= 1, got envs {args.envs}, "
+                        f"steps {args.steps}, seed {args.seed}, threads {args.threads}")
     hand = get_hand(args.hand)
     if args.gif:
         gif = Path(args.gif)

@@ -14,7 +14,7 @@ from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.hands import HandError, get_hand
 from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, TaskConfig
 
-TINY = dict(num_envs=16, steps_per_env=4, actor_hidden=(32,), critic_hidden=(32,), chunk_iterations=2,
+TINY = dict(num_envs=16, steps_per_env=4, actor_hidden=(32,), critic_hidden=(32,),
             eval_envs=4, eval_steps=10, final_eval_envs=4, final_eval_steps=10, eval_minutes=0.0,
             checkpoint_minutes=0.0)
 
@@ -29,7 +29,7 @@ def test_vec_env_contract(small_grasps):
     obs, reward, dones, extras = env.step(torch.full((4, 11), 5.0))  # the env clips actions
     np.testing.assert_allclose(task.target, np.minimum(target + ACTION_SCALE, task.upper))
     assert reward.shape == (4,) and dones.shape == (4,) and extras["time_outs"].shape == (4,)
-    assert all(k.startswith("/") for k in extras["log"])
+    assert all(k.startswith("Env/") for k in extras["log"])
     env.episode_length_buf = torch.tensor([5, 0, 0, 5])  # read fresh: the task's counter itself
     assert task.progress.tolist() == [5, 0, 0, 5]
     _, _, dones, extras = env.step(torch.zeros(4, 11))
@@ -47,11 +47,21 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     assert np.isfinite(first["score"]["deg_per_s"]) and (out / "policy.pt").exists() and (out / "tb").is_dir()
     with pytest.raises(FileExistsError, match="pass --resume"):
         train_expert(hand, out, seed=1, iterations=4, config=ExpertConfig(**TINY), progress=False)
+    saved = torch.load(out / "checkpoint.pt", weights_only=False)
+    with pytest.raises(HandError, match="holds a run of"):
+        train_expert(hand, out, seed=2, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
+    (out / "progress.json").unlink()  # only a mirror: the checkpoint carries the run's state
     resumed = train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
     assert resumed["iterations"] == 4 and resumed["env_steps"] == 4 * 16 * 4
     assert resumed["wall_time_s"] >= first["wall_time_s"] and len(resumed["curve"]) > len(first["curve"])
+    assert resumed["curve"][: len(first["curve"])] == first["curve"]
     checkpoint = torch.load(out / "checkpoint.pt", weights_only=False)
-    assert checkpoint["iter"] == 4
+    assert checkpoint["infos"]["state"]["iteration"] == 4
+    assert any((checkpoint["actor_state_dict"][k] != saved["actor_state_dict"][k]).any() for k in saved["actor_state_dict"])
+    assert len(list((out / "tb").glob("events.*"))) == 2  # one tensorboard file per learn(), not per iteration
+    assert not list((out / "tb").glob("model_*.pt"))
+    with pytest.raises(FileNotFoundError, match="no checkpoint.pt to resume"):
+        train_expert(hand, tmp_path / "empty", resume=True, config=ExpertConfig(**TINY), progress=False)
 
     policy = ExpertPolicy.load(out / "policy.pt", 3, hand)
     action = policy(np.zeros((3, json.loads((out / "manifest.json").read_text())["obs_dim"])))
@@ -85,7 +95,10 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path):
     assert (tmp_path / "140" / "best" / "policy.pt").exists()
     shipped = tmp_path / "ship" / "140"
     assert json.loads((shipped / "manifest.json").read_text()) == best
-    assert (shipped / "policy.pt").read_bytes() == (tmp_path / "140" / "best" / "policy.pt").read_bytes()
+    chosen = (tmp_path / "140" / f"seed{best['seed']}" / "policy.pt").read_bytes()
+    assert (shipped / "policy.pt").read_bytes() == chosen == (tmp_path / "140" / "best" / "policy.pt").read_bytes()
+    other = 1 - best["seed"]
+    assert (tmp_path / "140" / f"seed{other}" / "policy.pt").read_bytes() != chosen
     assert summaries[0]["passes"] == (best["score"]["deg_per_s"] >= 12.0)
     stamp = (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns
     again = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)
@@ -102,6 +115,12 @@ def test_bad_shards(text):
 def test_expert_cli_errors(capsys, tmp_path):
     assert main(["expert", "train", "--hand", "139", "--envs", "0"]) == 2
     assert "--envs and --iterations must be >= 1" in capsys.readouterr().err
+    assert main(["expert", "train", "--hand", "139", "--threads", "0"]) == 2
+    assert "--threads >= 1" in capsys.readouterr().err
+    assert main(["expert", "train", "--hand", "139", "--resume", "--out", str(tmp_path / "none")]) == 2
+    assert "no checkpoint.pt to resume" in capsys.readouterr().err
+    assert main(["eval", "--hand", "139", "--policy", "zero", "--threads", "0"]) == 2
+    assert "--threads >= 1" in capsys.readouterr().err
     assert main(["expert", "farm", "--hands", "139", "--shard", "5/2"]) == 2
     assert "--shard '5/2'" in capsys.readouterr().err
     assert main(["eval", "--hand", "139", "--policy", "expert:999"]) == 2

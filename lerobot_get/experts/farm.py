@@ -39,23 +39,44 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     summaries = []
     for hand_id in hand_ids[i::n]:
         hand = get_hand(hand_id)
-        manifests = []
+        manifests, errors = [], {}
         for seed in range(seeds):
             run = out / hand.id / f"seed{seed}"
-            if (run / "manifest.json").exists():
-                manifests.append(json.loads((run / "manifest.json").read_text()))
+            done = run / "manifest.json"
+            if done.exists() and (minutes is not None or json.loads(done.read_text())["iterations"] >= iterations):
+                manifests.append(json.loads(done.read_text()))
                 continue
-            manifests.append(train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
-                                          resume=(run / "checkpoint.pt").exists(), config=config, progress=progress))
-        best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
-        for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship else []):
-            target.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(out / hand.id / f"seed{best['seed']}" / "policy.pt", target / ".policy.pt.tmp")
-            (target / ".policy.pt.tmp").replace(target / "policy.pt")
-            write_atomic(target / "manifest.json", json.dumps(best, indent=1) + "\n")
-        summaries.append({"hand": hand.id, "best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
-                          "drops_per_min": best["score"]["drops_per_min"],
-                          "passes": best["score"]["deg_per_s"] >= PASS_DEG_PER_S,
-                          "seeds": {str(m["seed"]): m["score"]["deg_per_s"] for m in manifests}})
+            try:  # one failing seed must not stop the farm: record it and go on
+                manifests.append(train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
+                                              resume=(run / "checkpoint.pt").exists(), config=config, progress=progress))
+            except Exception as e:  # noqa: BLE001
+                errors[str(seed)] = f"{type(e).__name__}: {e}"
+        summary = {"hand": hand.id, "errors": errors}
+        if manifests:
+            best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
+            for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship else []):
+                _replace_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
+            summary |= {"best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
+                        "drops_per_min": best["score"]["drops_per_min"],
+                        "passes": best["score"]["deg_per_s"] >= PASS_DEG_PER_S,
+                        "seeds": {str(m["seed"]): m["score"]["deg_per_s"] for m in manifests}}
+        else:
+            summary |= {"best_seed": None, "deg_per_s": None, "passes": False, "seeds": {}}
+        summaries.append(summary)
+        write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")  # after every hand
     write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")
     return summaries
+
+
+def _replace_folder(target: Path, policy: Path, manifest: dict) -> None:
+    """``target`` becomes {policy.pt, manifest.json} of one seed, swapped in whole (never half of each)."""
+    staging, old = target.with_name(f".{target.name}.new"), target.with_name(f".{target.name}.old")
+    for leftover in (staging, old):
+        shutil.rmtree(leftover, ignore_errors=True)
+    staging.mkdir(parents=True)
+    shutil.copyfile(policy, staging / "policy.pt")
+    write_atomic(staging / "manifest.json", json.dumps(manifest, indent=1) + "\n")
+    if target.exists():
+        target.rename(old)
+    staging.rename(target)
+    shutil.rmtree(old, ignore_errors=True)

@@ -1,9 +1,9 @@
 """One resumable PPO training of a per-hand expert with rsl-rl's ``OnPolicyRunner``.
 
-The runner learns in short chunks; between chunks we show progress (training yaw rate), evaluate the
-deterministic policy on a quick version of the metric (the learning curve), and checkpoint every few
-minutes, so an interruption loses at most one checkpoint interval. rsl-rl's own console report goes
-to ``train.log``; its tensorboard scalars to ``tb/``.
+The runner's ``learn()`` runs once; its per-iteration save hook is where we show progress (training
+yaw rate), evaluate the deterministic policy on a quick version of the metric (the learning curve),
+and checkpoint every few minutes, so an interruption loses at most one checkpoint interval. rsl-rl's
+own console report goes to ``train.log``; its tensorboard scalars, and ours, to ``tb/``.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 from lerobot_get.experts.policy import ExpertPolicy, export_policy
 from lerobot_get.experts.vec_env import RotationVecEnv
+from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.evaluate import evaluate
@@ -50,7 +51,6 @@ class ExpertConfig:
     entropy_coef: float = 0.0
     pushes: bool = True
     threads: int = 2
-    chunk_iterations: int = 5
     checkpoint_minutes: float = 3.0
     eval_minutes: float = 1.5
     eval_envs: int = 64  # quick evaluations for the learning curve
@@ -92,14 +92,36 @@ def _write_json(path: Path, data: dict) -> None:
     write_atomic(path, json.dumps(data, indent=1) + "\n")
 
 
+class _Deadline(Exception):
+    """Raised from the iteration hook to end ``learn()`` when the wall-time budget is spent."""
+
+
+class _HookedRunner(OnPolicyRunner):
+    """rsl-rl's runner, its periodic ``save()`` (every iteration here) calling our between-iteration work."""
+
+    hook = None
+
+    def save(self, path: str, infos: dict | None = None) -> None:  # learn()'s periodic and final save
+        self.hook()
+
+    def write_checkpoint(self, path: str, infos: dict) -> None:
+        super().save(path, infos)
+
+
 def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 2000, minutes: float | None = None,
                  resume: bool = False, config: ExpertConfig | None = None, progress: bool = True) -> dict:
-    """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``."""
+    """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``.
+
+    ``checkpoint.pt`` holds weights, optimiser, the run's counters and curve, and the random states, in
+    one atomically replaced file (``progress.json`` mirrors the counters for ``expert plot``).
+    """
     config = config or ExpertConfig()
     out = Path(out)
-    checkpoint, state_file = out / "checkpoint.pt", out / "progress.json"
+    checkpoint = out / "checkpoint.pt"
     if not resume and (checkpoint.exists() or (out / "manifest.json").exists()):
         raise FileExistsError(f"{out} already holds a training run; pass --resume to continue it or choose another --out")
+    if resume and not checkpoint.exists():
+        raise FileNotFoundError(f"{out} has no checkpoint.pt to resume from")
     out.mkdir(parents=True, exist_ok=True)
     torch.manual_seed(seed)
     torch.set_num_threads(config.threads)
@@ -109,91 +131,109 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 2
     grasps = load_grasps(hand, task_config.physics, threads=config.threads, progress=progress)
     task = CubeRotation(hand, grasps, config.num_envs, task_config, seed=seed, threads=config.threads)
     env = RotationVecEnv(task)
-    with open(out / "train.log", "a") as log, contextlib.redirect_stdout(log):  # it prints the networks
-        runner = OnPolicyRunner(env, config.rsl_rl(), log_dir=str(out / "tb"), device="cpu")
-
-    state = {"hand": hand.id, "seed": seed, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
-             "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
-    if resume and checkpoint.exists():
-        runner.load(str(checkpoint))
-        state = json.loads(state_file.read_text())
-        runner.current_learning_iteration = state["iteration"]
-    steps_per_iteration = config.num_envs * config.steps_per_env
-    deadline = None if minutes is None else minutes * 60
-
-    def quick_eval() -> dict:
-        policy = runner.get_inference_policy()
-        result = evaluate(hand, lambda e: ExpertPolicy.from_module(policy, e.num_envs), envs=config.eval_envs,
-                          steps=config.eval_steps, seed=12321, physics=task_config.physics,
-                          threads=config.threads, progress=False)
-        runner.alg.train_mode()
-        return result
-
-    def save() -> None:
-        tmp = out / ".checkpoint.pt.tmp"
-        with contextlib.redirect_stdout(open(os.devnull, "w")):
-            runner.save(str(tmp))
-        os.replace(tmp, checkpoint)
-        _write_json(state_file, state)
-
-    last_checkpoint = last_eval = time.monotonic()
-    started = time.monotonic() - state["wall_s"]
-    bar = tqdm(total=iterations, initial=state["iteration"], desc=f"expert {hand.id} seed {seed}", unit="it",
-               disable=not progress)
-    with open(out / "train.log", "a") as log:
-        while state["iteration"] < iterations and (deadline is None or state["wall_s"] < deadline):
-            chunk = min(config.chunk_iterations, iterations - state["iteration"])
+    cfg = config.rsl_rl()
+    cfg["save_interval"] = 1  # the hook runs after every iteration and decides what to do
+    identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs, "steps_per_env": config.steps_per_env,
+                "actor_hidden": list(config.actor_hidden), "critic_hidden": list(config.critic_hidden)}
+    log = open(out / "train.log", "a")
+    try:
+        with contextlib.redirect_stdout(log):  # rsl-rl prints the networks and a report per iteration
+            runner = _HookedRunner(env, cfg, log_dir=str(out / "tb"), device="cpu")
+        state = {"identity": identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
+                 "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
+        if resume:
             with contextlib.redirect_stdout(log):
-                runner.learn(chunk)
-            runner.current_learning_iteration += 1  # learn() leaves it at the last finished iteration
-            for stale in (out / "tb").glob("model_*.pt"):
-                stale.unlink()
-            state["iteration"] += chunk
-            state["env_steps"] += chunk * steps_per_iteration
-            state["wall_s"] = time.monotonic() - started
-            bar.update(chunk)
-            bar.set_postfix(train_deg_s=f"{env.take_yaw_rate():.1f}", divergences=task.divergences)
-            now = time.monotonic()
-            if now - last_eval >= config.eval_minutes * 60 or state["iteration"] >= iterations:
-                result = quick_eval()
-                state["wall_s"] = time.monotonic() - started
-                point = {"wall_s": round(state["wall_s"], 1), "env_steps": state["env_steps"],
-                         "deg_per_s": result["deg_per_s"], "drops_per_min": result["drops_per_min"]}
-                state["curve"].append(point)
-                _log_curve(out, point)
-                if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
-                    state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
-                if progress:
-                    bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} "
-                              f"min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
-                last_eval = time.monotonic()
-            if now - last_checkpoint >= config.checkpoint_minutes * 60:
-                save()
-                last_checkpoint = time.monotonic()
-    bar.close()
-    save()
-    export_policy(runner, out / "policy.pt")
+                saved = runner.load(str(checkpoint)) or {}
+            if saved.get("identity") != identity:
+                raise HandError(f"{out} holds a run of {saved.get('identity')}, not of {identity}: "
+                                "resume it with the same hand, seed and settings, or choose another --out")
+            state = saved["state"] | {"identity": identity}
+            torch.set_rng_state(saved["torch_rng"])
+            task.rng.bit_generator.state = saved["task_rng"]
+            runner.current_learning_iteration = state["iteration"]
+        steps_per_iteration = config.num_envs * config.steps_per_env
+        started = time.monotonic() - state["wall_s"]
+        clock = {"eval": time.monotonic(), "checkpoint": time.monotonic()}
+        bar = tqdm(total=iterations, initial=state["iteration"], desc=f"expert {hand.id} seed {seed}", unit="it",
+                   disable=not progress)
 
-    final = evaluate(hand, lambda e: ExpertPolicy.load(out / "policy.pt", e.num_envs, hand),
-                     envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0, physics=task_config.physics, threads=config.threads, progress=progress)
-    task.close()
+        def quick_eval() -> None:
+            policy = runner.get_inference_policy()  # as_jit() below copies the normaliser: eval cannot move it
+            result = evaluate(hand, lambda e: ExpertPolicy.from_module(policy, e.num_envs), envs=config.eval_envs,
+                              steps=config.eval_steps, seed=12321, physics=task_config.physics,
+                              threads=config.threads, progress=False)
+            runner.alg.train_mode()
+            state["wall_s"] = time.monotonic() - started
+            point = {"wall_s": round(state["wall_s"], 1), "env_steps": state["env_steps"],
+                     "deg_per_s": result["deg_per_s"], "drops_per_min": result["drops_per_min"]}
+            state["curve"].append(point)
+            _log_curve(runner, point)
+            if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
+                state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
+            if progress:
+                bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} "
+                          f"min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
+            clock["eval"] = time.monotonic()
+
+        def save_checkpoint() -> None:
+            tmp = out / ".checkpoint.pt.tmp"
+            runner.write_checkpoint(str(tmp), {"identity": identity, "state": state, "torch_rng": torch.get_rng_state(),
+                                               "task_rng": task.rng.bit_generator.state})
+            os.replace(tmp, checkpoint)
+            _write_json(out / "progress.json", state)
+            clock["checkpoint"] = time.monotonic()
+
+        def hook() -> None:
+            done = runner.current_learning_iteration + 1
+            if done == state["iteration"]:  # learn()'s final save repeats the last iteration's
+                return
+            state["iteration"], state["env_steps"] = done, done * steps_per_iteration
+            state["wall_s"] = time.monotonic() - started
+            bar.update(done - bar.n)
+            bar.set_postfix(train_deg_s=f"{env.take_yaw_rate():.1f}", divergences=task.divergences)
+            out_of_time = minutes is not None and state["wall_s"] >= minutes * 60
+            if time.monotonic() - clock["eval"] >= config.eval_minutes * 60 or done >= iterations or out_of_time:
+                quick_eval()
+            if time.monotonic() - clock["checkpoint"] >= config.checkpoint_minutes * 60 or out_of_time:
+                save_checkpoint()
+            if out_of_time:
+                raise _Deadline
+
+        runner.hook = hook
+        try:
+            if state["iteration"] < iterations and (minutes is None or state["wall_s"] < minutes * 60):
+                with contextlib.redirect_stdout(log):
+                    runner.learn(iterations - state["iteration"])
+        except _Deadline:
+            pass
+        finally:
+            if runner.logger.writer is not None:
+                runner.logger.writer.close()
+        bar.close()
+        save_checkpoint()
+        export_policy(runner, out / "policy.pt")
+        final = evaluate(hand, lambda e: ExpertPolicy.load(out / "policy.pt", e.num_envs, hand),
+                         envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0,
+                         physics=task_config.physics, threads=config.threads, progress=progress)
+    finally:
+        task.close()
+        log.close()
     manifest = {
         "hand": hand.id, "seed": seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
-        "wall_time_s": round(state["wall_s"], 1), "time_to_12_deg_s": state["time_to_pass_s"],
-        "steps_to_12_deg_s": state["steps_to_pass"], "commit": _commit(), "score": final,
-        "passes": final["deg_per_s"] >= PASS_DEG_PER_S, "divergences": task.divergences,
-        "obs_dim": task.observation().shape[1], "dof": hand.dof, "joint_names": hand.joint_names,
-        "config": asdict(config), "curve": state["curve"],
+        "wall_time_s": round(state["wall_s"], 1),
+        # from the quick evaluations (64 envs x 200 steps) that make the curve
+        "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
+        "commit": _commit(), "score": final, "passes": final["deg_per_s"] >= PASS_DEG_PER_S,
+        "divergences": task.divergences, "obs_dim": task.observation().shape[1], "dof": hand.dof,
+        "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
     }
     _write_json(out / "manifest.json", manifest)
     return manifest
 
 
-def _log_curve(out: Path, point: dict) -> None:
-    from torch.utils.tensorboard import SummaryWriter
-
-    with SummaryWriter(log_dir=str(out / "tb")) as writer:
+def _log_curve(runner: OnPolicyRunner, point: dict) -> None:
+    writer = runner.logger.writer  # rsl-rl's tensorboard writer: one event file per run
+    if writer is not None:
         writer.add_scalar("Eval/deg_per_s", point["deg_per_s"], point["env_steps"])
         writer.add_scalar("Eval/deg_per_s_vs_wall_s", point["deg_per_s"], int(point["wall_s"]))
         writer.add_scalar("Eval/drops_per_min", point["drops_per_min"], point["env_steps"])
-

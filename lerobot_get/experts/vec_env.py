@@ -50,10 +50,10 @@ class RotationVecEnv(VecEnv):
         extras = {
             "time_outs": torch.from_numpy(truncated),
             "log": {
-                "/yaw_rate_deg_per_s": float(np.degrees(info["yaw_step"].mean() / CONTROL_DT)),
-                "/drops_per_env_step": float(info["dropped"].mean()),
-                "/divergences_total": float(self.task.divergences),
-                **{f"/reward_{k}": float(v.mean()) for k, v in info["terms"].items()},
+                "Env/yaw_rate_deg_per_s": float(np.degrees(info["yaw_step"].mean() / CONTROL_DT)),
+                "Env/drops_per_env_step": float(info["dropped"].mean()),
+                "Env/divergences_total": float(self.task.divergences),
+                **{f"Env/reward_{k}": float(v.mean()) for k, v in info["terms"].items()},
             },
         }
         return self._observations(obs), torch.from_numpy(reward).float(), torch.from_numpy(terminated | truncated).long(), extras
