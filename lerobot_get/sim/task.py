@@ -53,7 +53,7 @@ class Randomization:
     push_decay_interval: float = 0.08  # s
     # GET-Zero (Isaac Gym) applies the push for one 1/120 s physics step per control step; the same
     # impulse spread over our whole control step is the force times this.
-    push_duty: float = (1 / 120) / 0.05
+    push_duty: float = (1 / 120) / CONTROL_DT
 
 
 @dataclass
