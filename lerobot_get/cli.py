@@ -352,27 +352,29 @@ def build_parser() -> argparse.ArgumentParser:
 
     expert = sub.add_parser("expert", help="per-hand PPO experts (rsl-rl): train one, or farm many")
     es = expert.add_subparsers(dest="command", required=True)
-    for name in ("train", "farm"):
-        p = es.add_parser(name, help="train one expert" if name == "train" else "train many hands x seeds, keep the best")
-        if name == "train":
-            p.add_argument("--hand", required=True)
-            p.add_argument("--seed", type=int, default=0)
-            p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
-            p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
-            p.set_defaults(func=cmd_expert_train)
-        else:
-            p.add_argument("--hands", nargs="+", required=True, metavar="ID")
-            p.add_argument("--seeds", type=int, default=3)
-            p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
-            p.add_argument("--out", default="outputs/experts")
-            p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
-                                          "(e.g. checkpoints/experts)")
-            p.set_defaults(func=cmd_expert_farm)
-        p.add_argument("--iterations", type=int, default=2000, help="PPO iterations (512 envs x 24 steps each)")
-        p.add_argument("--minutes", type=float, help="stop after this much training wall time")
-        p.add_argument("--envs", type=int, default=512)
-        p.add_argument("--threads", type=int, default=2)
-        p.add_argument("--json", action="store_true")
+    training = argparse.ArgumentParser(add_help=False)  # options shared by train and farm
+    training.add_argument("--iterations", type=int, default=700,
+                          help="PPO iterations of 512 envs x 24 steps (700 = 8.6M steps, ~45 min for hand 001 here)")
+    training.add_argument("--minutes", type=float, help="stop after this much training wall time")
+    training.add_argument("--envs", type=int, default=512)
+    training.add_argument("--threads", type=int, default=2)
+    training.add_argument("--json", action="store_true")
+
+    p = es.add_parser("train", parents=[training], help="train one expert")
+    p.add_argument("--hand", required=True)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.set_defaults(func=cmd_expert_train)
+
+    p = es.add_parser("farm", parents=[training], help="train many hands x seeds, keep the best seed per hand")
+    p.add_argument("--hands", nargs="+", required=True, metavar="ID")
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
+    p.add_argument("--out", default="outputs/experts")
+    p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
+                                  "(e.g. checkpoints/experts)")
+    p.set_defaults(func=cmd_expert_farm)
 
     p = es.add_parser("plot", help="learning curves of runs (deg/s vs wall time and env steps) as a PNG")
     p.add_argument("runs", nargs="+", metavar="RUN", help="run folders (with manifest.json or progress.json)")

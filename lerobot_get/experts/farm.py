@@ -29,7 +29,7 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
-         iterations: int = 2000, minutes: float | None = None, config: ExpertConfig | None = None,
+         iterations: int = 700, minutes: float | None = None, config: ExpertConfig | None = None,
          progress: bool = True, ship: str | Path | None = None) -> list[dict]:
     """Returns one summary per hand of this shard: best seed, its score, and whether it passes.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``."""

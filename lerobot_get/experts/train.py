@@ -108,7 +108,7 @@ class _HookedRunner(OnPolicyRunner):
         super().save(path, infos)
 
 
-def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 2000, minutes: float | None = None,
+def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 700, minutes: float | None = None,
                  resume: bool = False, config: ExpertConfig | None = None, progress: bool = True) -> dict:
     """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``.
 
