@@ -155,7 +155,7 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
         started = time.monotonic() - state["wall_s"]
         clock = {"eval": time.monotonic(), "checkpoint": time.monotonic()}
         bar = tqdm(total=iterations, initial=state["iteration"], desc=f"expert {hand.id} seed {seed}", unit="it",
-                   disable=not progress)
+                   disable=None if progress else True)
 
         def quick_eval() -> None:
             policy = runner.get_inference_policy()  # as_jit() below copies the normaliser: eval cannot move it
