@@ -79,7 +79,7 @@ class BatchSim:
         self.state[:] = out[:, -1]
         state = self.state
         diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
-                    | (np.abs(np.nan_to_num(state[:, self.qvel], nan=np.inf)) > max_qvel).any(axis=1))
+                    | (np.abs(state[:, self.qvel]) > max_qvel).any(axis=1))  # NaN: caught by isfinite
         if diverged.any():
             state[diverged] = np.nan_to_num(state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
         return diverged

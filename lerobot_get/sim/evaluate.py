@@ -11,7 +11,7 @@ from typing import Callable, Protocol
 import numpy as np
 from tqdm import tqdm
 
-from lerobot_get.hands.spec import Hand
+from lerobot_get.hands.spec import Hand, base_hand
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.render import TaskRenderer
 from lerobot_get.sim.scene import CONTROL_DT
@@ -38,8 +38,6 @@ class GaitPolicy:
     A sanity baseline for the metric, not a good controller."""
 
     def __init__(self, env: CubeRotation, period: float = 1.0, side: float = -0.25, flex: float = 0.2):
-        from lerobot_get.hands.spec import base_hand
-
         self.env = env
         base = base_hand()
         offsets = {"index": 0.0, "middle": 2 * np.pi / 3, "ring": 4 * np.pi / 3, "thumb": np.pi}

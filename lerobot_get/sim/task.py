@@ -227,6 +227,7 @@ class CubeRotation:
         """Start new episodes in ``envs`` (all by default) from grasp-cache states; returns the observation."""
         envs = np.arange(self.num_envs) if envs is None else np.asarray(envs, dtype=np.int64)
         rand = self.config.randomization
+        rows = []
         for i in envs:
             bucket = self.bucket[i]
             if rand.enabled:
@@ -239,7 +240,9 @@ class CubeRotation:
             self.sim.set_cube(i, scale, mass, friction, com)
             self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction
             grasps = self.grasps[bucket]
-            self.sim.set_grasps(np.array([i]), grasps[self.rng.integers(len(grasps))][None])
+            rows.append(grasps[self.rng.integers(len(grasps))])
+        if len(envs):
+            self.sim.set_grasps(envs, np.stack(rows))
         # Settled grasps can sit a hair past a joint limit (soft limits): targets stay inside.
         self.q_init[envs] = self.sim.state[envs][:, self.q_index]
         self.target[envs] = np.clip(self.q_init[envs], self.lower, self.upper)
