@@ -117,6 +117,13 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
     again = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False)
     assert again == unshipped and (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns == stamp
     assert json.loads((tmp_path / "farm-1-of-2.json").read_text()) == unshipped
+    earlier = {"hand": "009", "errors": {}, "best_seed": 0, "deg_per_s": 14.6, "passes": True, "seeds": {"0": 14.6}}
+    (tmp_path / "farm-0-of-1.json").write_text(json.dumps([earlier]))
+    farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
+    assert json.loads((tmp_path / "farm-0-of-1.json").read_text()) == [earlier] + unshipped  # earlier hands stay
+    (tmp_path / "farm-0-of-1.json").write_text("{not json")
+    with pytest.raises(HandError, match="farm-0-of-1.json is not a farm summary"):
+        farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
 
 
 @pytest.mark.parametrize("text", ["1", "2/2", "a/b", "-1/3", "0/0"])

@@ -31,13 +31,21 @@ def parse_shard(text: str) -> tuple[int, int]:
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
          iterations: int = 700, minutes: float | None = None, config: ExpertConfig | None = None,
          progress: bool = True, ship: str | Path | None = None) -> list[dict]:
-    """Returns one summary per hand of this shard: best seed, its score, and whether it passes.
+    """Returns one summary per hand of this shard: best seed, its score, and whether it passes; the
+    shard's ``farm-<i>-of-<n>.json`` holds them with the entries of hands farmed by earlier runs.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
     when it meets the bar (>= 12 deg/s): only passing experts are shipped."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     i, n = shard
+    summary_file = out / f"farm-{i}-of-{n}.json"
+    earlier = _read_summaries(summary_file)  # hands farmed by earlier runs of this shard keep their entry
     summaries = []
+
+    def write_summaries() -> None:
+        merged = earlier | {s["hand"]: s for s in summaries}
+        write_atomic(summary_file, json.dumps(sorted(merged.values(), key=lambda s: s["hand"]), indent=1) + "\n")
+
     for hand_id in hand_ids[i::n]:
         hand = get_hand(hand_id)
         manifests, errors = [], {}
@@ -65,9 +73,18 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         else:
             summary |= {"best_seed": None, "deg_per_s": None, "passes": False, "seeds": {}}
         summaries.append(summary)
-        write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")  # after every hand
-    write_atomic(out / f"farm-{i}-of-{n}.json", json.dumps(summaries, indent=1) + "\n")
+        write_summaries()  # after every hand
+    write_summaries()
     return summaries
+
+
+def _read_summaries(path: Path) -> dict[str, dict]:
+    if not path.exists():
+        return {}
+    try:
+        return {s["hand"]: s for s in json.loads(path.read_text())}
+    except (ValueError, TypeError, KeyError):
+        raise HandError(f"{path} is not a farm summary (a JSON list of per-hand entries); move it away to start a new one") from None
 
 
 def _replace_folder(target: Path, policy: Path, manifest: dict) -> None:
