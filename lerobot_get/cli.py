@@ -252,9 +252,11 @@ def cmd_expert_farm(args) -> None:
     shard = parse_shard(args.shard)
     if args.seeds < 1:
         raise HandError(f"--seeds must be >= 1, got {args.seeds}")
+    if args.screen is not None and args.screen < 1:
+        raise HandError(f"--screen must be >= 1 iteration, got {args.screen}")
     config = _expert_config(args)
     summaries = farm(_hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
-                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship)
+                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen)
     if args.json:
         print(json.dumps(summaries))
         return
@@ -522,6 +524,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--hands", nargs="+", required=True, metavar="ID")
     p.add_argument("--seeds", type=int, default=3)
     p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
+    p.add_argument("--screen", type=int, metavar="K",
+                   help="train every seed K iterations first, then only the best seed on to --iterations")
     p.add_argument("--out", default="outputs/experts")
     p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
                                   "(e.g. checkpoints/experts)")

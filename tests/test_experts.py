@@ -126,6 +126,13 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
         farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
 
 
+def test_farm_screen_gives_the_rest_of_the_budget_to_the_best_seed_only(tmp_path):
+    summary, = farm(["140"], tmp_path, seeds=2, iterations=3, screen=1, config=ExpertConfig(**TINY), progress=False)
+    iterations = {s: json.loads((tmp_path / "140" / f"seed{s}" / "manifest.json").read_text())["iterations"] for s in (0, 1)}
+    best = summary["best_seed"]
+    assert iterations[best] == 3 and iterations[1 - best] == 1
+
+
 @pytest.mark.parametrize("text", ["1", "2/2", "a/b", "-1/3", "0/0"])
 def test_bad_shards(text):
     with pytest.raises(HandError, match="--shard"):
@@ -143,6 +150,8 @@ def test_expert_cli_errors(capsys, tmp_path):
     assert "--threads >= 1" in capsys.readouterr().err
     assert main(["expert", "farm", "--hands", "139", "--shard", "5/2"]) == 2
     assert "--shard '5/2'" in capsys.readouterr().err
+    assert main(["expert", "farm", "--hands", "139", "--screen", "0"]) == 2
+    assert "--screen must be >= 1" in capsys.readouterr().err
     assert main(["eval", "--hand", "139", "--policy", "expert:999"]) == 2
     assert "no shipped expert for hand '999'" in capsys.readouterr().err
 

@@ -2,8 +2,9 @@
 
 Layout under ``out``: ``<hand>/seed<k>/`` (one training each: checkpoint, tensorboard, manifest) and
 ``<hand>/best/`` (``policy.pt`` + ``manifest.json`` of the best finished seed, the shippable part).
-A re-run skips finished seeds and resumes interrupted ones; ``shard=(i, n)`` takes every n-th hand
-starting at i, so machines or job-array tasks split a list without talking to each other.
+A re-run skips finished seeds, resumes interrupted ones and extends finished ones given more
+iterations; ``shard=(i, n)`` takes every n-th hand starting at i, so machines or job-array tasks
+split a list without talking to each other.
 """
 
 from __future__ import annotations
@@ -30,11 +31,14 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
          iterations: int = 700, minutes: float | None = None, config: ExpertConfig | None = None,
-         progress: bool = True, ship: str | Path | None = None) -> list[dict]:
+         progress: bool = True, ship: str | Path | None = None, screen: int | None = None) -> list[dict]:
     """Returns one summary per hand of this shard: best seed, its score, and whether it passes; the
     shard's ``farm-<i>-of-<n>.json`` holds them with the entries of hands farmed by earlier runs.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
-    when it meets the bar (>= 12 deg/s): only passing experts are shipped."""
+    when it meets the bar (>= 12 deg/s): only passing experts are shipped. With ``screen``, every seed
+    first trains ``screen`` iterations and only the best of them goes on to ``iterations``: the
+    hands' learning curves part by ~5M steps (README), and 3 seeds at full length cost 3x.
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     i, n = shard
@@ -48,18 +52,15 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
 
     for hand_id in hand_ids[i::n]:
         hand = get_hand(hand_id)
-        manifests, errors = [], {}
+        runs, errors = {}, {}  # seed -> manifest, seed -> error text
+        first = iterations if screen is None else min(screen, iterations)
+        train = {"out": out / hand.id, "minutes": minutes, "config": config, "progress": progress,
+                 "runs": runs, "errors": errors}
         for seed in range(seeds):
-            run = out / hand.id / f"seed{seed}"
-            done = run / "manifest.json"
-            if done.exists() and (minutes is not None or json.loads(done.read_text())["iterations"] >= iterations):
-                manifests.append(json.loads(done.read_text()))
-                continue
-            try:  # one failing seed must not stop the farm: record it and go on
-                manifests.append(train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
-                                              resume=(run / "checkpoint.pt").exists(), config=config, progress=progress))
-            except Exception as e:  # noqa: BLE001
-                errors[str(seed)] = f"{type(e).__name__}: {e}"
+            _train_seed(hand, seed, first, **train)
+        if runs and first < iterations:  # only the screen's best seed gets the rest of the budget
+            _train_seed(hand, max(runs.values(), key=lambda m: m["score"]["deg_per_s"])["seed"], iterations, **train)
+        manifests = list(runs.values())
         summary = {"hand": hand.id, "errors": errors}
         if manifests:
             best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
@@ -76,6 +77,21 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         write_summaries()  # after every hand
     write_summaries()
     return summaries
+
+
+def _train_seed(hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,
+                progress: bool, runs: dict[int, dict], errors: dict[str, str]) -> None:
+    """Train (resume, extend) ``out/seed<seed>`` to ``iterations``, or take its finished manifest."""
+    run = out / f"seed{seed}"
+    done = run / "manifest.json"
+    if done.exists() and (minutes is not None or json.loads(done.read_text())["iterations"] >= iterations):
+        runs[seed] = json.loads(done.read_text())
+        return
+    try:  # one failing seed must not stop the farm: record it and go on
+        runs[seed] = train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
+                                  resume=(run / "checkpoint.pt").exists(), config=config, progress=progress)
+    except Exception as e:  # noqa: BLE001
+        errors[str(seed)] = f"{type(e).__name__}: {e}"
 
 
 def _read_summaries(path: Path) -> dict[str, dict]:
