@@ -14,7 +14,7 @@ import shutil
 from pathlib import Path
 
 from lerobot_get.experts.train import PASS_DEG_PER_S, ExpertConfig, train_expert
-from lerobot_get.hands import get_hand
+from lerobot_get.hands import Hand, get_hand
 from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.files import write_atomic
 
@@ -79,7 +79,7 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     return summaries
 
 
-def _train_seed(hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,
+def _train_seed(hand: Hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,
                 progress: bool, runs: dict[int, dict], errors: dict[str, str]) -> None:
     """Train (resume, extend) ``out/seed<seed>`` to ``iterations``, or take its finished manifest."""
     run = out / f"seed{seed}"
