@@ -59,11 +59,11 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         for seed in range(seeds):
             _train_seed(hand, seed, first, **train)
         if runs and first < iterations:  # only the screen's best seed gets the rest of the budget
-            _train_seed(hand, max(runs.values(), key=lambda m: m["score"]["deg_per_s"])["seed"], iterations, **train)
+            _train_seed(hand, _best(runs.values())["seed"], iterations, **train)
         manifests = list(runs.values())
         summary = {"hand": hand.id, "errors": errors}
         if manifests:
-            best = max(manifests, key=lambda m: m["score"]["deg_per_s"])
+            best = _best(manifests)
             passes = best["score"]["deg_per_s"] >= PASS_DEG_PER_S
             for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship and passes else []):
                 _replace_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
@@ -77,6 +77,10 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         write_summaries()  # after every hand
     write_summaries()
     return summaries
+
+
+def _best(manifests) -> dict:
+    return max(manifests, key=lambda m: m["score"]["deg_per_s"])
 
 
 def _train_seed(hand: Hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,

@@ -6,9 +6,9 @@ robot's joint angles (and velocities, if it reads them) as one ``observation.sta
 feature order, and maps the output back by the robot's joint names. For such a frame,
 :class:`RobotObservationStep` builds the demo schema (16 slots, PD target, phase, mask, hand code)
 and :class:`RobotActionStep` turns the policy's delta action into the hand's absolute targets with
-the simulator's own :func:`~lerobot_get.sim.task.next_target`. Frames already in the schema (datasets, the sim env)
-pass both unchanged. The hand comes from :func:`attach_hand` (a ``leap_hand`` robot calls it when
-it connects): a rollout names the hand once, on the robot.
+the simulator's own :func:`~lerobot_get.sim.task.next_target`. Frames already in the schema
+(datasets, the sim env) pass both unchanged. The hand comes from :func:`attach_hand` (a
+``leap_hand`` robot calls it when it connects): a rollout names the hand once, on the robot.
 """
 
 from __future__ import annotations
