@@ -605,6 +605,9 @@ def main(argv: list[str] | None = None) -> int:
     except HandError as e:
         print(f"lerobot-get: error: {e}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt as e:  # an expert training checkpoints before it raises TrainingPaused
+        print(f"lerobot-get: {e or 'interrupted'}", file=sys.stderr)
+        return 130
     except BrokenPipeError:  # `lerobot-get hand show all --json | head` (before OSError: it is one)
         sys.stderr.close()
     except OSError as e:  # e.g. an --out folder that cannot be written

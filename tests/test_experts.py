@@ -1,7 +1,12 @@
 """Experts: the rsl-rl VecEnv contract, a tiny resumable training, loading for eval, the farm."""
 
 import json
+import re
 import shutil
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +93,26 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     (tmp_path / "broken.pt").write_bytes(b"not a checkpoint")
     assert main(["eval", "--hand", "139", "--policy", str(tmp_path / "broken.pt"), "--envs", "2", "--steps", "8"]) == 2
     assert "cannot be loaded" in capsys.readouterr().err
+
+
+def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_path):
+    out = tmp_path / "run"
+    script = (f"from lerobot_get.experts.train import ExpertConfig, train_expert\n"
+              f"from lerobot_get.hands import get_hand\n"
+              f"train_expert(get_hand('139'), {str(out)!r}, iterations=10**6, config=ExpertConfig(**{TINY!r}), progress=False)\n")
+    child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not (out / "checkpoint.pt").exists() and time.monotonic() < deadline and child.poll() is None:
+        time.sleep(0.2)
+    child.send_signal(signal.SIGTERM)  # a batch scheduler's pre-emption notice
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 1 and "TrainingPaused" in err, err[-2000:]  # not killed (-15): it stopped itself
+    paused = int(re.search(r"paused after iteration (\d+)", err).group(1))
+    saved = torch.load(out / "checkpoint.pt", weights_only=False)["infos"]["state"]
+    assert saved["iteration"] == paused and not (out / "manifest.json").exists()
+    resumed = train_expert(get_hand("139"), out, iterations=paused + 1, resume=True, config=ExpertConfig(**TINY),
+                           progress=False)
+    assert resumed["iterations"] == paused + 1
 
 
 def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monkeypatch):

@@ -12,8 +12,10 @@ import contextlib
 import copy
 import json
 import os
+import signal
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -94,6 +96,38 @@ def _write_json(path: Path, data: dict) -> None:
 
 class _Deadline(Exception):
     """Raised from the iteration hook to end ``learn()`` when the wall-time budget is spent."""
+
+
+class TrainingPaused(KeyboardInterrupt):
+    """SIGINT or SIGTERM stopped a training at the end of an iteration, after checkpointing it.
+
+    A ``KeyboardInterrupt``, so it passes the farm's per-seed ``except Exception`` and stops the farm.
+    """
+
+
+@contextlib.contextmanager
+def _stop_requests():
+    """Within: SIGINT/SIGTERM only append to the yielded list (the hook checkpoints and stops at the end
+    of the iteration, so a pause loses one iteration, not a checkpoint interval); a second signal
+    acts as usual at once. Signals the process ignores (SIGINT in a background job) stay ignored."""
+    requested: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield requested
+        return
+    previous = {}
+
+    def request(signum, frame):
+        requested.append(signum)
+        signal.signal(signum, previous[signum])
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        if signal.getsignal(signum) is not signal.SIG_IGN:
+            previous[signum] = signal.signal(signum, request)
+    try:
+        yield requested
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 class _HookedRunner(OnPolicyRunner):
@@ -198,18 +232,22 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
                 save_checkpoint()
             if out_of_time:
                 raise _Deadline
+            if stop_requests:
+                save_checkpoint()
+                raise TrainingPaused(f"expert {hand.id} seed {seed} paused after iteration {done} "
+                                     f"(checkpoint {checkpoint}): `expert train --resume` or the same farm command continues it")
 
         runner.hook = hook
         try:
             if state["iteration"] < iterations and (minutes is None or state["wall_s"] < minutes * 60):
-                with contextlib.redirect_stdout(log):
+                with contextlib.redirect_stdout(log), _stop_requests() as stop_requests:
                     runner.learn(iterations - state["iteration"])
         except _Deadline:
             pass
         finally:
+            bar.close()
             if runner.logger.writer is not None:
                 runner.logger.writer.close()
-        bar.close()
         save_checkpoint()
         export_policy(runner, out / "policy.pt")
         final = evaluate(hand, lambda e: ExpertPolicy.load(out / "policy.pt", e.num_envs, hand),
