@@ -58,6 +58,9 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     saved = torch.load(out / "checkpoint.pt", weights_only=False)
     with pytest.raises(HandError, match="holds a run of"):
         train_expert(hand, out, seed=2, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
+    with pytest.raises(HandError, match="holds a run of"):  # another reward is another experiment
+        train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY, task=TaskConfig()),
+                     progress=False)
     (out / "progress.json").unlink()  # only a mirror: the checkpoint carries the run's state
     resumed = train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
     assert resumed["iterations"] == 4 and resumed["env_steps"] == 4 * 16 * 4

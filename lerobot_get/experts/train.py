@@ -31,9 +31,18 @@ from lerobot_get.hands.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.task import CubeRotation, TaskConfig
+from lerobot_get.sim.task import CubeRotation, RewardWeights, TaskConfig
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
+
+
+def expert_task() -> TaskConfig:
+    """The task experts train on: GET-Zero's, but with the rewarded yaw rate clipped at 0.5 rad/s, not 0.25.
+
+    A finger gait turns the cube in bursts, so its per-step yaw rate often passes 0.25 rad/s (14.3
+    deg/s) even when it averages 7: with GET-Zero's clip, runs settled there (README: 022, 123, 124).
+    """
+    return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5))
 
 
 @dataclass
@@ -59,7 +68,7 @@ class ExpertConfig:
     eval_steps: int = 200
     final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
     final_eval_steps: int = 500
-    task: TaskConfig = field(default_factory=TaskConfig)
+    task: TaskConfig = field(default_factory=expert_task)
 
     def rsl_rl(self) -> dict:
         """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
@@ -168,7 +177,8 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
     cfg = config.rsl_rl()
     cfg["save_interval"] = 1  # the hook runs after every iteration and decides what to do
     identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs, "steps_per_env": config.steps_per_env,
-                "actor_hidden": list(config.actor_hidden), "critic_hidden": list(config.critic_hidden)}
+                "actor_hidden": list(config.actor_hidden), "critic_hidden": list(config.critic_hidden),
+                "reward": asdict(task_config.reward)}
     log = open(out / "train.log", "a")
     try:
         with contextlib.redirect_stdout(log):  # rsl-rl prints the networks and a report per iteration
