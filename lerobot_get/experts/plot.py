@@ -17,13 +17,17 @@ from lerobot_get.hands.files import write_atomic  # noqa: E402
 
 
 def read_curve(run: Path) -> tuple[str, list[dict]]:
-    """(label, curve points) of a run folder: its manifest if finished, else its progress file."""
-    for name in ("manifest.json", "progress.json"):
-        if (run / name).exists():
-            data = json.loads((run / name).read_text())
-            who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
-            return f"hand {who['hand']} seed {who['seed']}", data["curve"]
-    raise HandError(f"{run} is not an expert run folder (no manifest.json or progress.json)")
+    """(label, curve points) of a run folder, from its manifest or, if longer (a run still training, or
+    extended past its manifest), its progress file."""
+    found = {name: json.loads((run / name).read_text()) for name in ("manifest.json", "progress.json")
+             if (run / name).exists()}
+    if not found:
+        raise HandError(f"{run} is not an expert run folder (no manifest.json or progress.json)")
+    data = max(found.values(), key=lambda d: len(d["curve"]))
+    who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
+    reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
+    clip = f", yaw clip {reward['yaw_rate_clip']:g}" if reward else ""  # the recipe lever that mattered
+    return f"hand {who['hand']} seed {who['seed']}{clip}", data["curve"]
 
 
 def plot_curves(runs: list[Path], out: Path) -> Path:
