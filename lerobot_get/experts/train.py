@@ -2,8 +2,9 @@
 
 The runner's ``learn()`` runs once; its per-iteration save hook is where we show progress (training
 yaw rate), evaluate the deterministic policy on a quick version of the metric (the learning curve),
-and checkpoint every few minutes, so an interruption loses at most one checkpoint interval. rsl-rl's
-own console report goes to ``train.log``; its tensorboard scalars, and ours, to ``tb/``.
+and checkpoint every few minutes, so a crash loses at most one checkpoint interval (SIGINT/SIGTERM:
+one iteration, see :class:`TrainingPaused`). rsl-rl's own console report goes to ``train.log``; its
+tensorboard scalars, and ours, to ``tb/``.
 """
 
 from __future__ import annotations
