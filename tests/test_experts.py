@@ -203,9 +203,9 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
     from lerobot_get.experts.plot import read_curve
 
     point = {"wall_s": 1.0, "env_steps": 10, "deg_per_s": 2.0, "drops_per_min": 0.0}
-    reward = {"yaw_rate_clip": 0.5}
+    reward = {"yaw_rate": 1.25, "yaw_rate_clip": 0.5, "pose": -0.03}
     (tmp_path / "manifest.json").write_text(json.dumps({"hand": "022", "seed": 1, "curve": [point],
                                                         "config": {"task": {"reward": reward}}}))
     (tmp_path / "progress.json").write_text(json.dumps({"identity": {"hand": "022", "seed": 1}, "curve": [point] * 3}))
     label, curve = read_curve(tmp_path)  # a run extended past its manifest, paused before its new one
-    assert len(curve) == 3 and label == "hand 022 seed 1, yaw clip 0.5"
+    assert len(curve) == 3 and label == "hand 022 seed 1, yaw clip 0.5, pose -0.03"

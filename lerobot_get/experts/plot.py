@@ -14,6 +14,16 @@ import matplotlib.pyplot as plt  # noqa: E402
 from lerobot_get.experts.train import PASS_DEG_PER_S  # noqa: E402
 from lerobot_get.hands.errors import HandError  # noqa: E402
 from lerobot_get.hands.files import write_atomic  # noqa: E402
+from lerobot_get.sim.task import RewardWeights  # noqa: E402
+
+_TERM_NAMES = {"yaw_rate_clip": "yaw clip"}
+
+
+def reward_label(reward: dict) -> str:
+    """The reward terms that differ from GET-Zero's (``RewardWeights()``): the recipe levers tried."""
+    getzero = RewardWeights().__dict__
+    return ", ".join(f"{_TERM_NAMES.get(name, name)} {value:g}" for name, value in reward.items()
+                     if name in getzero and value != getzero[name])
 
 
 def read_curve(run: Path) -> tuple[str, list[dict]]:
@@ -26,21 +36,28 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     data = max(found.values(), key=lambda d: len(d["curve"]))
     who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
     reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
-    clip = f", yaw clip {reward['yaw_rate_clip']:g}" if reward else ""  # the recipe lever that mattered
-    return f"hand {who['hand']} seed {who['seed']}{clip}", data["curve"]
+    levers = reward_label(reward) if reward else ""
+    return f"hand {who['hand']} seed {who['seed']}" + (f", {levers}" if levers else ""), data["curve"]
 
 
 def plot_curves(runs: list[Path], out: Path) -> Path:
-    fig, (by_time, by_steps) = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    # Drops beside speed: a policy that flings the cube scores yaw while it falls, then restarts from a grasp.
+    fig, (by_time, by_steps, drops) = plt.subplots(1, 3, figsize=(16, 4.5))
+    by_steps.sharey(by_time)
     for run in runs:
         label, curve = read_curve(Path(run))
+        steps = [p["env_steps"] / 1e6 for p in curve]
         by_time.plot([p["wall_s"] / 60 for p in curve], [p["deg_per_s"] for p in curve], marker=".", label=label)
-        by_steps.plot([p["env_steps"] / 1e6 for p in curve], [p["deg_per_s"] for p in curve], marker=".", label=label)
-    for ax, xlabel in ((by_time, "training wall time (min)"), (by_steps, "env steps (millions)")):
-        ax.axhline(PASS_DEG_PER_S, color="grey", linestyle="--", linewidth=1)
+        by_steps.plot(steps, [p["deg_per_s"] for p in curve], marker=".", label=label)
+        drops.plot(steps, [p["drops_per_min"] for p in curve], marker=".", label=label)
+    for ax, xlabel in ((by_time, "training wall time (min)"), (by_steps, "env steps (millions)"),
+                       (drops, "env steps (millions)")):
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
+    for ax in (by_time, by_steps):
+        ax.axhline(PASS_DEG_PER_S, color="grey", linestyle="--", linewidth=1)
     by_time.set_ylabel("cube yaw rate, deterministic eval (deg/s)")
+    drops.set_ylabel("cube drops per minute, same eval")
     by_steps.legend(loc="lower right", fontsize=8)
     fig.suptitle("Expert learning curves (dashed: GET-Zero's 12 deg/s bar)")
     fig.tight_layout()
