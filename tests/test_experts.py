@@ -187,7 +187,8 @@ def test_expert_cli_errors(capsys, tmp_path):
 def test_expert_list_reads_and_checks_manifests(tmp_path, capsys):
     assert main(["expert", "list", "--json"]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert [r["hand"] for r in rows][:2] == ["001", "009"]
+    hands = [r["hand"] for r in rows]
+    assert hands == sorted(hands) and {"001", "009"} <= set(hands)
     assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "env_steps", "wall_time_s", "time_to_bar_s", "checkpoint"}
     assert all(r["deg_per_s"] >= 12 and Path(r["checkpoint"]).exists() for r in rows)
     shutil.copytree(SHIPPED_EXPERTS / "009", tmp_path / "009")
