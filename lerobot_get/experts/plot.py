@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import matplotlib
@@ -21,7 +22,7 @@ _TERM_NAMES = {"yaw_rate_clip": "yaw clip"}
 
 def reward_label(reward: dict) -> str:
     """The reward terms that differ from GET-Zero's (``RewardWeights()``): the recipe levers tried."""
-    getzero = RewardWeights().__dict__
+    getzero = asdict(RewardWeights())
     return ", ".join(f"{_TERM_NAMES.get(name, name)} {value:g}" for name, value in reward.items()
                      if name in getzero and value != getzero[name])
 
