@@ -37,8 +37,8 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     data = max(found.values(), key=lambda d: len(d["curve"]))
     who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
     reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
-    levers = reward_label(reward) if reward else ""
-    return f"hand {who['hand']} seed {who['seed']}" + (f", {levers}" if levers else ""), data["curve"]
+    label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {})]))
+    return label, data["curve"]
 
 
 def plot_curves(runs: list[Path], out: Path) -> Path:
