@@ -243,7 +243,7 @@ def cmd_expert_train(args) -> None:
     score = manifest["score"]
     print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
           f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
-          f"({'passes' if manifest['passes'] else 'below'} the 12 deg/s bar); {out / 'policy.pt'}")
+          f"({'passes' if manifest['passes'] else 'below'} the bar: >= 12 deg/s, <= 2 drops/min); {out / 'policy.pt'}")
 
 
 def cmd_expert_farm(args) -> None:
@@ -262,7 +262,7 @@ def cmd_expert_farm(args) -> None:
         return
     for s in summaries:
         print(f"hand {s['hand']}: best seed {s['best_seed']} {s['deg_per_s']:.2f} deg/s "
-              f"({'passes' if s['passes'] else 'FAILS'} the 12 deg/s bar); seeds {s['seeds']}")
+              f"({'passes' if s['passes'] else 'FAILS'} the bar: >= 12 deg/s, <= 2 drops/min); seeds {s['seeds']}")
 
 
 def cmd_eval(args) -> None:

@@ -16,7 +16,7 @@ import torch
 from lerobot_get.cli import main
 from lerobot_get.experts.farm import farm, parse_shard
 from lerobot_get.experts.policy import ExpertPolicy
-from lerobot_get.experts.train import ExpertConfig, train_expert
+from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.hands import HandError, get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
@@ -100,7 +100,7 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
 
 def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_path):
     out = tmp_path / "run"
-    script = (f"from lerobot_get.experts.train import ExpertConfig, train_expert\n"
+    script = (f"from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert\n"
               f"from lerobot_get.hands import get_hand\n"
               f"train_expert(get_hand('139'), {str(out)!r}, iterations=10**6, config=ExpertConfig(**{TINY!r}), progress=False)\n")
     child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
@@ -119,10 +119,11 @@ def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_pat
 
 
 def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monkeypatch):
-    import lerobot_get.experts.farm as farm_module
+    import lerobot_get.experts.train as train_module
 
     config = ExpertConfig(**TINY)
-    monkeypatch.setattr(farm_module, "PASS_DEG_PER_S", -1e9)  # a 2-iteration expert "passes", so it is shipped
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", -1e9)  # a 2-iteration expert "passes", so it is shipped
+    monkeypatch.setattr(train_module, "MAX_DROPS_PER_MIN", 1e9)
     summaries = farm(["139", "140"], tmp_path, seeds=2, shard=(1, 2), iterations=2, config=config, progress=False,
                      ship=tmp_path / "ship")
     assert [s["hand"] for s in summaries] == ["140"]  # shard 1/2 of two hands
@@ -138,7 +139,7 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
     other = 1 - best["seed"]
     assert (tmp_path / "140" / f"seed{other}" / "policy.pt").read_bytes() != chosen
     assert summaries[0]["passes"]
-    monkeypatch.setattr(farm_module, "PASS_DEG_PER_S", 12.0)
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", 12.0)
     unshipped = farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False, ship=tmp_path / "ship2")
     assert not unshipped[0]["passes"] and not (tmp_path / "ship2").exists()  # below the bar: kept in best/, not shipped
     stamp = (tmp_path / "140" / "seed0" / "manifest.json").stat().st_mtime_ns
@@ -152,6 +153,16 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
     (tmp_path / "farm-0-of-1.json").write_text("{not json")
     with pytest.raises(HandError, match="farm-0-of-1.json is not a farm summary"):
         farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
+
+
+def test_the_bar_wants_speed_without_flinging():
+    from lerobot_get.experts.farm import _best
+
+    flinging = {"deg_per_s": 30.5, "drops_per_min": 13.4}  # hand 006's quick eval at 3.2M steps
+    holding = {"deg_per_s": 12.1, "drops_per_min": 0.1}
+    assert meets_bar(holding) and not meets_bar(flinging) and not meets_bar({"deg_per_s": 11.9, "drops_per_min": 0.0})
+    assert _best([{"score": flinging}, {"score": holding}])["score"] is holding
+    assert _best([{"score": flinging}, {"score": {"deg_per_s": 9.0, "drops_per_min": 0.0}}])["score"] is flinging
 
 
 def test_farm_screen_gives_the_rest_of_the_budget_to_the_best_seed_only(tmp_path):
@@ -190,7 +201,7 @@ def test_expert_list_reads_and_checks_manifests(tmp_path, capsys):
     hands = [r["hand"] for r in rows]
     assert hands == sorted(hands) and {"001", "009"} <= set(hands)
     assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "env_steps", "wall_time_s", "time_to_bar_s", "checkpoint"}
-    assert all(r["deg_per_s"] >= 12 and Path(r["checkpoint"]).exists() for r in rows)
+    assert all(meets_bar(r) and Path(r["checkpoint"]).exists() for r in rows)  # every shipped expert
     shutil.copytree(SHIPPED_EXPERTS / "009", tmp_path / "009")
     assert main(["expert", "list", "--root", str(tmp_path)]) == 0
     assert "| 009 | 4 4 3 1 | 14.61 |" in capsys.readouterr().out

@@ -13,7 +13,7 @@ import json
 import shutil
 from pathlib import Path
 
-from lerobot_get.experts.train import PASS_DEG_PER_S, ExpertConfig, train_expert
+from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.hands import Hand, get_hand
 from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.files import write_atomic
@@ -35,7 +35,7 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     """Returns one summary per hand of this shard: best seed, its score, and whether it passes; the
     shard's ``farm-<i>-of-<n>.json`` holds them with the entries of hands farmed by earlier runs.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
-    when it meets the bar (>= 12 deg/s): only passing experts are shipped. With ``screen``, every seed
+    when it meets the bar (>= 12 deg/s, <= 2 drops/min): only passing experts are shipped. With ``screen``, every seed
     first trains ``screen`` iterations and only the best of them goes on to ``iterations``: the
     hands' learning curves part by ~5M steps (README), and 3 seeds at full length cost 3x.
     """
@@ -64,7 +64,7 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         summary = {"hand": hand.id, "errors": errors}
         if manifests:
             best = _best(manifests)
-            passes = best["score"]["deg_per_s"] >= PASS_DEG_PER_S
+            passes = meets_bar(best["score"])
             for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship and passes else []):
                 _replace_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
             summary |= {"best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
@@ -80,7 +80,8 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
 
 
 def _best(manifests) -> dict:
-    return max(manifests, key=lambda m: m["score"]["deg_per_s"])
+    """The fastest seed that meets the bar; the fastest of all if none does."""
+    return max(manifests, key=lambda m: (meets_bar(m["score"]), m["score"]["deg_per_s"]))
 
 
 def _train_seed(hand: Hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,

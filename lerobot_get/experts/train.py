@@ -35,6 +35,14 @@ from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import CubeRotation, RewardWeights, TaskConfig
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
+# ... held for those 30 s: a policy can fling the cube, and the metric counts a falling cube's yaw
+# (README: hand 006 turned "31 deg/s" with 13 drops/min). GET-Zero's bar alone would pass it.
+MAX_DROPS_PER_MIN = 2.0
+
+
+def meets_bar(score: dict) -> bool:
+    """GET-Zero's bar (>= 12 deg/s), with at most one drop per 30 s."""
+    return score["deg_per_s"] >= PASS_DEG_PER_S and score["drops_per_min"] <= MAX_DROPS_PER_MIN
 
 
 def expert_task() -> TaskConfig:
@@ -272,7 +280,7 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
         "wall_time_s": round(state["wall_s"], 1),
         # from the quick evaluations (64 envs x 200 steps) that make the curve
         "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
-        "commit": _commit(), "score": final, "passes": final["deg_per_s"] >= PASS_DEG_PER_S,
+        "commit": _commit(), "score": final, "passes": meets_bar(final),
         "divergences": task.divergences, "obs_dim": task.observation().shape[1], "dof": hand.dof,
         "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
     }
