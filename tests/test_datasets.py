@@ -23,9 +23,10 @@ from lerobot_get.datasets.embodiments import (
     write_embodiments,
 )
 from lerobot_get.datasets.merge import push_demos
-from lerobot_get.hands import get_hand, hand_code
+from lerobot_get.hands import get_hand, hand_code, split_ids
 from lerobot_get.hands.urdf import load_urdf, urdf_text
 from lerobot_get.hands.user import add_user_hand
+from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.sim.gym_env import LeapCubeRotateEnv
 
 
@@ -239,8 +240,9 @@ def test_lerobots_dataset_visualiser_reads_it(demos, tmp_path):
 
 
 def test_collect_cli_errors(tmp_path, capsys):
-    assert main(["demos", "collect", "--hands", "139", "--hours", "0.01", "--out", str(tmp_path / "x")]) == 2
-    assert "no expert for hand 139" in capsys.readouterr().err
+    no_expert = next(h for h in split_ids("new_graph") if not (SHIPPED_EXPERTS / h).exists())
+    assert main(["demos", "collect", "--hands", no_expert, "--hours", "0.01", "--out", str(tmp_path / "x")]) == 2
+    assert f"no expert for hand {no_expert}" in capsys.readouterr().err
     assert main(["demos", "collect", "--hands", "001", "--hours", "0", "--out", str(tmp_path / "x")]) == 2
     assert "--hours must be > 0" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
