@@ -100,7 +100,7 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
 
 def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_path):
     out = tmp_path / "run"
-    script = (f"from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert\n"
+    script = (f"from lerobot_get.experts.train import ExpertConfig, train_expert\n"
               f"from lerobot_get.hands import get_hand\n"
               f"train_expert(get_hand('139'), {str(out)!r}, iterations=10**6, config=ExpertConfig(**{TINY!r}), progress=False)\n")
     child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)

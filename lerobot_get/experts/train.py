@@ -35,8 +35,8 @@ from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import CubeRotation, RewardWeights, TaskConfig
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
-# ... held for those 30 s: a policy can fling the cube, and the metric counts a falling cube's yaw
-# (README: hand 006 turned "31 deg/s" with 13 drops/min). GET-Zero's bar alone would pass it.
+# Ours on top: the cube held for those 30 s. The metric counts a falling cube's yaw, so a policy that
+# flings the cube passes GET-Zero's bar alone (README: hand 006 seed 0, "31 deg/s" at 13 drops/min).
 MAX_DROPS_PER_MIN = 2.0
 
 
