@@ -227,7 +227,7 @@ def _expert_config(args):
 
 
 def cmd_expert_train(args) -> None:
-    from lerobot_get.experts.train import train_expert
+    from lerobot_get.experts.train import BAR, train_expert
 
     hand = get_hand(args.hand)
     config = _expert_config(args)
@@ -243,11 +243,12 @@ def cmd_expert_train(args) -> None:
     score = manifest["score"]
     print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
           f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
-          f"({'passes' if manifest['passes'] else 'below'} the bar: >= 12 deg/s, <= 2 drops/min); {out / 'policy.pt'}")
+          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}")
 
 
 def cmd_expert_farm(args) -> None:
     from lerobot_get.experts.farm import farm, parse_shard
+    from lerobot_get.experts.train import BAR
 
     shard = parse_shard(args.shard)
     if args.seeds < 1:
@@ -262,7 +263,7 @@ def cmd_expert_farm(args) -> None:
         return
     for s in summaries:
         print(f"hand {s['hand']}: best seed {s['best_seed']} {s['deg_per_s']:.2f} deg/s "
-              f"({'passes' if s['passes'] else 'FAILS'} the bar: >= 12 deg/s, <= 2 drops/min); seeds {s['seeds']}")
+              f"({'passes' if s['passes'] else 'FAILS'} the bar: {BAR}); seeds {s['seeds']}")
 
 
 def cmd_eval(args) -> None:

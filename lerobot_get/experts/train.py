@@ -38,6 +38,7 @@ PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 # Ours on top: the cube held for those 30 s. The metric counts a falling cube's yaw, so a policy that
 # flings the cube passes GET-Zero's bar alone (README: hand 006 seed 0, "31 deg/s" at 13 drops/min).
 MAX_DROPS_PER_MIN = 2.0
+BAR = f">= {PASS_DEG_PER_S:g} deg/s, <= {MAX_DROPS_PER_MIN:g} drops/min"  # how messages name it
 
 
 def meets_bar(score: dict) -> bool:
