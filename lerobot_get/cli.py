@@ -405,9 +405,25 @@ def cmd_bench_policy(args) -> None:
 
     from lerobot_get.policies.get.bench import bench_policy
 
+    if args.seconds <= 0 or args.batch_size < 1:
+        raise HandError(f"--seconds must be > 0 and --batch-size >= 1, got {args.seconds}, {args.batch_size}")
     if args.threads:
         torch.set_num_threads(args.threads)
-    print(json.dumps(bench_policy(seconds=args.seconds, batch_size=args.batch_size)))
+    result = bench_policy(seconds=args.seconds, batch_size=args.batch_size, dataset=args.dataset)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"CPU flags {' '.join(result['cpu_flags'])}; {result['torch_threads']} torch threads; "
+          f"matmul 2048^3 fp32 {result['peak_gflops']['fp32']['2048x2048x2048']:.0f}, "
+          f"bf16 {result['peak_gflops']['bf16']['2048x2048x2048']:.0f} GFLOP/s")
+    for name, row in result["presets"].items():
+        print(f"  {name:5s} {row['precision']}: train {row['train_samples_per_s']:.0f} samples/s "
+              f"(fp32 {row['train_samples_per_s_fp32']:.0f}, bf16 {row['train_samples_per_s_bf16']:.0f}; reference "
+              f"{row['reference_samples_per_s']:.0f}, x{row['speedup_vs_reference']:.2f}), {row['train_gflops']:.0f} GFLOP/s "
+              f"= {row.get('fraction_of_peak', 0):.0%} of peak; select_action p50 {row['select_action_ms_p50']:.2f} ms")
+    for run in result["end_to_end"]["runs"]:
+        print(f"  lerobot-train loop, small, batch {run['batch_size']}: data_s {run['data_s']:.3f}, updt_s {run['updt_s']:.3f} "
+              f"({run['data_over_updt']:.2f}x), {run['samples_per_s']:.0f} samples/s = {run['fraction_of_model_only']:.0%} of model-only")
 
 
 def cmd_hand_check(args) -> None:
@@ -488,10 +504,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_sim)
 
-    p = bs.add_parser("policy", help="GET training samples/s vs an nn.TransformerEncoder reference; select_action latency")
+    p = bs.add_parser("policy", help="GET training vs matmul peak and a reference, the lerobot-train data path, select_action latency")
     p.add_argument("--seconds", type=float, default=10.0, help="per measurement")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--threads", type=int, help="torch threads (default: torch's)")
+    p.add_argument("--dataset", help="a demo dataset for the end-to-end loop (default: a synthetic one, 20k frames)")
+    p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_policy)
 
     sim = sub.add_parser("sim", help="the cube-rotation simulator: grasp caches")

@@ -46,7 +46,7 @@ def _run(model, rows, x):
 def _tokens(rows, seed=0):
     g = torch.Generator().manual_seed(seed)
     b = rows["mask"].shape[0]
-    q = rows["lower"] + (rows["upper"] - rows["lower"]) * torch.rand(b, 2, 16, generator=g)
+    q = rows["lower"][:, None] + (rows["upper"] - rows["lower"])[:, None] * torch.rand(b, 2, 16, generator=g)
     return tokens(rows, q, q + 0.01, torch.rand(b, 2, 2, generator=g))
 
 
@@ -149,7 +149,7 @@ def test_each_ablation_flag_changes_exactly_its_part():
 
 def _policy(name="GET", **overrides):
     torch.manual_seed(0)
-    return GETPolicy(policy_config("small", **(ABLATIONS[name] | {"dropout": 0.0} | overrides)))
+    return GETPolicy(policy_config("small", **(ABLATIONS[name] | {"dropout": 0.0, "use_amp": False} | overrides)))
 
 
 def _batch(ids, h=6, seed=0):
@@ -347,3 +347,131 @@ def test_our_eval_runs_a_get_checkpoint(tmp_path, capsys, cached_grasps):
     assert result["hand"] == "139" and np.isfinite(result["deg_per_s"]) and result["steps"] == 12
     assert main(["eval", "--hand", "139", "--policy", f"get:{tmp_path}", "--envs", "2", "--steps", "12"]) == 2
     assert "is not a LeRobot checkpoint folder" in capsys.readouterr().err
+
+
+def _dense_forward(model, rows, x):
+    """GETModel's math written out on all 16 slots (no packing): every layer sees every token."""
+    b, n = rows["mask"].shape
+    masks = model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"], rows["mask"])
+    h = model.embed(model.token_norm(x))
+    if model.dfs_embedding is not None:
+        h = h + model.dfs_embedding(rows["dfs_position"])
+    for layer, mask in zip(model.layers, masks, strict=True):
+        d = h.shape[-1]
+        q, k, v = layer.qkv(layer.norm_attention(h)).view(b, n, 3, layer.heads, d // layer.heads).permute(2, 0, 3, 1, 4)
+        attended = torch.softmax(q @ k.transpose(-1, -2) / (d // layer.heads) ** 0.5 + mask, -1) @ v
+        h = h + layer.out(attended.transpose(1, 2).reshape(b, n, d))
+        h = h + layer.feedforward(layer.norm_feedforward(h))
+    h = model.final_norm(h)
+    return model.action_head(h)[..., 0] * rows["mask"], model.fk_head(h) * rows["mask"][..., None]
+
+
+def test_packed_tokens_equal_the_dense_computation():
+    for name in ("GET", "ET+DFS"):
+        model, _ = _model(name, self_model=True)
+        rows = _rows("001", "139", "204", "585", "009", "139")  # 16, 11, 8, 10, 14 joints; a hand twice
+        x = _tokens(rows)
+        action, fk = _run(model, rows, x)
+        with torch.no_grad():
+            dense_action, dense_fk = _dense_forward(model, rows, x)
+        assert torch.allclose(action, dense_action, atol=1e-5) and torch.allclose(fk, dense_fk, atol=1e-5), name
+        alone, _ = _run(model, _rows("204"), x[2:3])  # a sample's output does not depend on its batch
+        assert torch.allclose(alone, action[2:3], atol=1e-5), name
+
+
+def test_history_windows_equal_lerobots_delta_loader(demos):
+    from lerobot.datasets import LeRobotDataset
+
+    from lerobot_get.datasets.history import HISTORY_KEYS, HistoryWindows
+
+    root, _ = demos
+    h = 6
+    lerobot = LeRobotDataset("local/two_hands", root=root, delta_timestamps={k: [d / 20 for d in range(1 - h, 1)]
+                                                                           for k in HISTORY_KEYS})
+    windows = HistoryWindows.from_root(root)
+    assert len(windows) == len(lerobot) == lerobot.num_frames
+    index = torch.arange(len(lerobot))
+    ours = windows.batch(index, h)
+    starts = 0
+    for i in range(len(lerobot)):  # every frame: episode starts (first frame repeated) and the middles
+        item = lerobot[i]
+        for key in HISTORY_KEYS:
+            assert torch.equal(ours[key][i], item[key]), (i, key)
+        for key in ("observation.joint_mask", "action"):
+            assert torch.equal(ours[key][i], item[key]), (i, key)
+        starts += int(item["observation.state_is_pad"].any())
+    assert starts > 0  # the check covered windows that reach before an episode's first frame
+
+
+def test_lerobot_train_batches_get_their_history_in_memory(demos):
+    from lerobot.datasets import LeRobotDataset
+    from lerobot.datasets.factory import resolve_delta_timestamps
+
+    from lerobot_get.datasets.history import HistoryWindows
+
+    root, _ = demos
+    policy = _policy()
+    assert resolve_delta_timestamps(policy.config, LeRobotDataset("local/two_hands", root=root).meta) is None
+    dataset = LeRobotDataset("local/two_hands", root=root)
+    trained = GETPolicy(policy.config, dataset_meta=dataset.meta)
+    trained.load_state_dict(policy.state_dict())
+    frames = torch.utils.data.default_collate([dataset[i] for i in (0, 3, 50, 101)])  # what lerobot-train's loader gives
+    loss, _ = trained.forward(frames, reduction="none")
+    with_history = HistoryWindows.from_dataset(dataset).batch(frames["index"], policy.config.history)
+    assert torch.allclose(loss, policy.forward(with_history, reduction="none")[0])
+    with pytest.raises(ValueError, match="GET trains on history windows"):
+        policy.forward(frames)  # single frames, and no dataset to take their history from
+
+
+def test_bf16_is_close_to_fp32_and_its_checkpoint_loads(tmp_path):
+    from lerobot.policies.factory import get_policy_class
+
+    batch, _ = _batch(["001", "139", "204"])
+    fp32 = _policy().eval()
+    bf16 = _policy(use_amp=True).eval()
+    bf16.load_state_dict(fp32.state_dict())
+    action, fk, _ = fp32._predict(batch)
+    action16, fk16, _ = bf16._predict(batch)
+    assert action16.dtype == torch.float32 and not torch.equal(action16, action)  # bf16 really ran
+    assert torch.allclose(action16, action, atol=0.03) and torch.allclose(fk16, fk, atol=0.03)  # bf16: 8-bit mantissa
+    loss, loss16 = fp32.forward(batch)[0], bf16.forward(batch)[0]
+    assert abs(float(loss16) - float(loss)) < 0.02 * float(loss)
+    bf16.save_pretrained(tmp_path)
+    assert json.loads((tmp_path / "config.json").read_text())["use_amp"] is True
+    loaded = get_policy_class("get").from_pretrained(tmp_path).eval()
+    frame = {k: v[:, -1] for k, v in batch.items() if k.startswith("observation.")}
+    assert torch.allclose(loaded.select_action(frame), bf16.select_action(frame))
+
+
+def test_the_inference_cache_follows_hands_and_weights():
+    policy = _policy().eval()
+    for ids in (["001", "139"], ["204"], ["001", "139"], ["139", "001"]):  # another hand, then back, then reordered
+        batch, _ = _batch(ids)
+        with torch.no_grad():
+            cached = policy._predict(batch)[0]
+        policy.train()
+        fresh = policy._predict(batch)[0].detach()  # training mode computes the hands' structure anew
+        policy.eval()
+        assert torch.allclose(cached, fresh, atol=1e-6), ids
+    optimizer = torch.optim.SGD(policy.parameters(), lr=1.0)
+    policy.train()
+    policy.forward(batch)[0].backward()
+    optimizer.step()  # new bias tables: the cached masks of these hands are stale
+    policy.eval()
+    with torch.no_grad():
+        after = policy._predict(batch)[0]
+    policy.train()
+    assert torch.allclose(after, policy._predict(batch)[0].detach(), atol=1e-6)
+
+
+def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos):
+    from lerobot_get.policies.get.bench import bench_preset, end_to_end, matmul_gflops
+
+    root, _ = demos
+    assert matmul_gflops(64, 64, 64, torch.bfloat16, seconds=0.01) > 0
+    row = bench_preset("small", batch_size=8, seconds=0.01, peak_gflops=100.0)
+    assert {"train_samples_per_s", "reference_samples_per_s", "speedup_vs_reference", "select_action_ms_p50",
+            "select_action_ms_p99", "train_samples_per_s_fp32", "train_samples_per_s_bf16", "fraction_of_peak"} <= set(row)
+    assert row["train_gflop_per_sample"] > 0 and row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
+    run = end_to_end(root, "small", batch_size=8, seconds=0.01)
+    assert run["data_s"] > 0 and run["updt_s"] > 0 and 0 < run["fraction_of_model_only"] < 1

@@ -43,18 +43,21 @@ def _inputs(bank: HandBank, codes: torch.Tensor, rng: torch.Generator, given: to
     return x, rows, joint_positions(rows, q)
 
 
-def _model_step(model: GETModel, x, rows):
-    return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])[1]
+def _model_step(model: GETModel, x, rows, amp: bool = False):
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=amp):
+        fk = model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])[1]
+    return fk.float()
 
 
-def joint_error_mm(model: GETModel, bank: HandBank, hand_id: str, samples: int = 2000, seed: int = 0) -> float:
+def joint_error_mm(model: GETModel, bank: HandBank, hand_id: str, samples: int = 2000, seed: int = 0,
+                   amp: bool = False) -> float:
     """Mean over samples and joints of |predicted - true| joint position, mm."""
     rng = torch.Generator().manual_seed(seed)
     codes = torch.full((samples,), float(hand_code(hand_id)))
     x, rows, true = _inputs(bank, codes, rng)
     model.eval()
     with torch.no_grad():
-        fk = _model_step(model, x, rows)
+        fk = _model_step(model, x, rows, amp)
     mask = rows["mask"]
     return float(((fk - true).norm(dim=-1)[mask]).mean() * 1000)
 
@@ -72,11 +75,13 @@ def _demo_states(root: Path, train: set[str]) -> tuple[torch.Tensor, torch.Tenso
 
 
 def train_fk(model_name: str, seed: int, minutes: float, preset: str = "small", batch_size: int = 16,
-             lr: float = 2e-3, demos: tuple[torch.Tensor, torch.Tensor] | None = None, progress: bool = True) -> dict:
+             lr: float = 2e-3, demos: tuple[torch.Tensor, torch.Tensor] | None = None, progress: bool = True,
+             amp: bool = False) -> dict:
     """Train one model for ``minutes`` of wall time (warm-up, then cosine over the time budget).
 
     Small batches win on a CPU time budget: 3-minute GET runs on this 2-core machine reached 18.4 /
-    6.0 / 2.8 / 1.7 / 1.3 mm on new_graph with batches of 256 / 128 / 64 / 32 / 16 (lr 2e-3)."""
+    6.0 / 2.8 / 1.7 / 1.3 mm on new_graph with batches of 256 / 128 / 64 / 32 / 16 (lr 2e-3). ``amp``:
+    bf16 autocast for training and the error measurement."""
     torch.manual_seed(seed)
     rng = torch.Generator().manual_seed(seed)
     config = _config(model_name, preset)
@@ -99,7 +104,7 @@ def train_fk(model_name: str, seed: int, minutes: float, preset: str = "small", 
             pick = torch.randint(len(demos[0]), (batch_size // 2,), generator=rng)
             codes[: batch_size // 2], given = demos[0][pick], demos[1][pick]
         x, rows, true = _inputs(bank, codes, rng, given)
-        fk = _model_step(model, x, rows)
+        fk = _model_step(model, x, rows, amp)
         mask = rows["mask"].float()
         loss = ((((fk - true) * 100) ** 2).sum(-1) * mask).sum() / (3 * mask.sum())  # cm^2: well-scaled for Adam
         optimizer.zero_grad()
@@ -109,8 +114,8 @@ def train_fk(model_name: str, seed: int, minutes: float, preset: str = "small", 
         steps += 1
         bar.update(round(time.perf_counter() - start) - bar.n)
     bar.close()
-    new_graph = {h: round(joint_error_mm(model, bank, h), 3) for h in split_ids("new_graph")}
-    train_error = float(np.mean([joint_error_mm(model, bank, h, samples=200) for h in train]))
+    new_graph = {h: round(joint_error_mm(model, bank, h, amp=amp), 3) for h in split_ids("new_graph")}
+    train_error = float(np.mean([joint_error_mm(model, bank, h, samples=200, amp=amp) for h in train]))
     return {"model": model_name, "seed": seed, "steps": steps, "samples": steps * batch_size,
             "train_s": round(time.perf_counter() - start, 1), "new_graph_mm": new_graph,
             "new_graph_mean_mm": round(float(np.mean(list(new_graph.values()))), 3),

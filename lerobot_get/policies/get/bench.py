@@ -1,28 +1,45 @@
-"""``lerobot-get bench policy``: GET training throughput against an ``nn.TransformerEncoder`` reference
-(same size, one per-head 3-D float mask), and ``select_action`` latency."""
+"""``lerobot-get bench policy``: GET training throughput against the machine's matmul peak and an
+``nn.TransformerEncoder`` reference, the end-to-end data path of ``lerobot-train``, ``select_action`` latency.
+
+Every number of one call comes from the same process on the same machine, so ratios are meaningful;
+absolute rates depend on the CPU (``cpu_flags`` says which vector and matrix units it has).
+"""
 
 from __future__ import annotations
 
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 import torch
 from lerobot.configs.types import FeatureType, PolicyFeature
 from torch import nn
+from torch.utils.flop_counter import FlopCounterMode
 
-from lerobot_get.hands import hand_code, split_ids
-from lerobot_get.policies.get.configuration_get import GETConfig
-from lerobot_get.policies.get.modeling_get import GETModel, GETPolicy, tokens
+from lerobot_get.hands import get_hand, hand_code, split_ids
+from lerobot_get.policies.get.configuration_get import GETConfig, native_bf16
+from lerobot_get.policies.get.modeling_get import GETPolicy, tokens
 from lerobot_get.policies.get.structure import SLOTS, HandBank
 
 FEATURES = {"observation.state": (SLOTS,), "observation.pd_target": (SLOTS,), "observation.phase": (2,),
             "observation.joint_mask": (SLOTS,), "observation.hand_index": (1,)}
+PRECISIONS = {"fp32": torch.float32, "bf16": torch.bfloat16}
 
 
 def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
     return GETConfig(preset=preset, device=device, push_to_hub=False,
                      input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in FEATURES.items()},
                      output_features={"action": PolicyFeature(FeatureType.ACTION, (SLOTS,))}, **overrides)
+
+
+def cpu_flags() -> list[str]:
+    """The CPU's matrix / vector flags that decide the matmul peaks (from /proc/cpuinfo)."""
+    try:
+        flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags")).split()
+    except (OSError, StopIteration):
+        return []
+    return sorted(set(flags) & {"avx2", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile", "avx512_fp16"})
 
 
 class ReferenceEncoder(nn.Module):
@@ -41,80 +58,193 @@ class ReferenceEncoder(nn.Module):
         return self.head(self.encoder(self.embed(x), mask=mask3d))[..., 0]
 
 
-def _batch(config: GETConfig, batch_size: int, device: str):
-    bank = HandBank().to(device)
-    ids = split_ids("train")
-    codes = torch.tensor([float(hand_code(ids[i % len(ids)])) for i in range(batch_size)], device=device)
-    rows = bank(codes)
-    h = config.history
-    x = tokens(rows, torch.rand(batch_size, h, SLOTS, device=device), torch.rand(batch_size, h, SLOTS, device=device),
-               torch.rand(batch_size, h, 2, device=device))
-    return rows, x
-
-
-def _rate(step, batch_size: int, seconds: float, device: str) -> float:
-    step()  # warm-up
-    if device == "cuda":
-        torch.cuda.synchronize()
+def _timed(step, seconds: float) -> float:
+    """Seconds per call of ``step`` (after one warm-up call), over at least ``seconds``."""
+    step()
     n, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
+    while (elapsed := time.perf_counter() - start) < seconds or n < 3:
         step()
         n += 1
-    if device == "cuda":
-        torch.cuda.synchronize()
-    return n * batch_size / (time.perf_counter() - start)
+    return elapsed / n
 
 
-def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, device: str = "cpu", latency_calls: int = 200) -> dict:
-    config = policy_config(preset, device)
-    model = GETModel(config).to(device).train()
-    reference = ReferenceEncoder(config).to(device).train()
-    rows, x = _batch(config, batch_size, device)
-    target = torch.rand(batch_size, SLOTS, device=device)
-    get_opt = torch.optim.Adam(model.parameters())
-    ref_opt = torch.optim.Adam([*reference.parameters(), *model.attention_bias.parameters()])
+def matmul_gflops(m: int, k: int, n: int, dtype: torch.dtype, seconds: float = 1.0) -> float:
+    """GFLOP/s of (m, k) @ (k, n) in ``dtype``."""
+    a, b = torch.randn(m, k).to(dtype), torch.randn(k, n).to(dtype)
+    return 2 * m * k * n / _timed(lambda: a @ b, seconds) / 1e9
 
-    def get_step():
-        action, fk = model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])
-        loss = ((action - target) ** 2).mean() + fk.square().mean()
-        get_opt.zero_grad()
+
+def history_batch(batch_size: int, history: int, ids: list[str] | None = None, seed: int = 0) -> dict[str, torch.Tensor]:
+    """A batch in the training layout (history windows), hands drawn round-robin from ``ids`` (train split)."""
+    ids = ids or split_ids("train")
+    g = torch.Generator().manual_seed(seed)
+    codes = torch.tensor([float(hand_code(ids[i % len(ids)])) for i in range(batch_size)])
+    rows = HandBank()(codes)
+    mask = rows["mask"].float()
+    lower, span = rows["lower"][:, None], (rows["upper"] - rows["lower"])[:, None]
+    q = (lower + span * torch.rand(batch_size, history, SLOTS, generator=g)) * mask[:, None]
+    return {"observation.state": q, "observation.pd_target": q * 0.9, "observation.phase": torch.rand(batch_size, history, 2, generator=g),
+            "observation.joint_mask": mask, "observation.hand_index": codes[:, None, None].expand(-1, history, 1).clone(),
+            "action": (torch.rand(batch_size, SLOTS, generator=g) * 2 - 1) * mask}
+
+
+def _train_step(policy: GETPolicy, optimizer: torch.optim.Optimizer, batch: dict):
+    def step():
+        loss, _ = policy.forward(batch)
+        optimizer.zero_grad()
         loss.backward()
-        get_opt.step()
+        optimizer.step()
+    return step
 
-    def reference_step():
-        # the reference learns the same bias tables (one mask for all its layers), expanded to the
-        # 3-D per-head mask nn.MultiheadAttention takes
-        mask = model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"], rows["mask"])[0]
-        mask3d = mask.expand(-1, config.n_heads, -1, -1).reshape(batch_size * config.n_heads, SLOTS, SLOTS)
-        loss = ((reference(x, mask3d) - target) ** 2).mean()
-        ref_opt.zero_grad()
+
+def training_flops(policy: GETPolicy, batch: dict) -> float:
+    """FLOPs of one training step (forward + backward) on ``batch``, counted by torch's FlopCounterMode."""
+    with FlopCounterMode(display=False) as counter:
+        loss, _ = policy.forward(batch)
         loss.backward()
-        ref_opt.step()
+    policy.zero_grad()
+    return float(counter.get_total_flops())
 
-    ours = _rate(get_step, batch_size, seconds, device)
-    ref = _rate(reference_step, batch_size, seconds, device)
-    policy = GETPolicy(config).to(device).eval()
-    frame = {"observation.state": torch.rand(1, SLOTS, device=device), "observation.pd_target": torch.rand(1, SLOTS, device=device),
-             "observation.phase": torch.rand(1, 2, device=device), "observation.joint_mask": torch.ones(1, SLOTS, device=device),
-             "observation.hand_index": torch.ones(1, 1, device=device)}
+
+def _reference_rate(config: GETConfig, batch: dict, seconds: float) -> float:
+    """Samples/s of the fp32 reference encoder learning the same graph bias tables."""
+    policy = GETPolicy(config).train()
+    reference = ReferenceEncoder(config).train()
+    optimizer = torch.optim.Adam([*reference.parameters(), *policy.model.attention_bias.parameters()])
+    rows = policy.bank(batch["observation.hand_index"][:, -1, 0])
+    x = tokens(rows, batch["observation.state"], batch["observation.pd_target"], batch["observation.phase"])
+    b = len(x)
+
+    def step():
+        # one mask for all layers, expanded to the 3-D per-head mask nn.MultiheadAttention takes
+        mask = policy.model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"], rows["mask"])[0]
+        mask3d = mask.expand(-1, config.n_heads, -1, -1).reshape(b * config.n_heads, SLOTS, SLOTS)
+        loss = ((reference(x, mask3d) - batch["action"]) ** 2).mean()
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+    return b / _timed(step, seconds)
+
+
+def select_action_ms(config: GETConfig, calls: int = 200) -> tuple[float, float]:
+    """p50, p99 of one-frame ``select_action`` (ms), hand 001, after warm-up."""
+    policy = GETPolicy(config).eval()
+    hand = get_hand("001")
+    mask = torch.zeros(1, SLOTS)
+    mask[0, [int(j) for j in hand.joint_names]] = 1
+    frame = {"observation.state": torch.rand(1, SLOTS) * mask, "observation.pd_target": torch.rand(1, SLOTS) * mask,
+             "observation.phase": torch.rand(1, 2), "observation.joint_mask": mask,
+             "observation.hand_index": torch.ones(1, 1)}
     times = []
-    for _ in range(latency_calls + 10):
-        start = time.perf_counter()
-        policy.select_action(frame)
-        if device == "cuda":
-            torch.cuda.synchronize()
-        times.append(time.perf_counter() - start)
+    with torch.inference_mode():
+        for _ in range(calls + 10):
+            start = time.perf_counter()
+            policy.select_action(frame)
+            times.append(time.perf_counter() - start)
     times = np.array(times[10:]) * 1000
-    return {"train_samples_per_s": round(ours, 1), "reference_samples_per_s": round(ref, 1),
-            "speedup_vs_reference": round(ours / ref, 3), "select_action_ms_p50": round(float(np.percentile(times, 50)), 3),
-            "select_action_ms_p99": round(float(np.percentile(times, 99)), 3), "batch_size": batch_size,
-            "parameters": sum(p.numel() for p in model.parameters())}
+    return float(np.percentile(times, 50)), float(np.percentile(times, 99))
 
 
-def bench_policy(seconds: float = 10.0, batch_size: int = 256) -> dict:
-    result = {"device": "cpu", "torch_threads": torch.get_num_threads(),
-              "presets": {p: bench_preset(p, batch_size, seconds) for p in ("paper", "small")}}
-    if torch.cuda.is_available():
-        result["cuda"] = {"device": torch.cuda.get_device_name(),
-                          "presets": {p: bench_preset(p, batch_size, seconds, "cuda") for p in ("paper", "small")}}
+def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, peak_gflops: float | None = None) -> dict:
+    """Training samples/s per precision (the config's default first), the reference, latency, FLOP/s."""
+    default = policy_config(preset)
+    precisions = ["bf16", "fp32"] if default.use_amp else ["fp32", "bf16"]
+    batch = history_batch(batch_size, default.history)
+    result: dict = {"precision": precisions[0], "batch_size": batch_size}
+    for name in precisions:
+        torch.manual_seed(0)
+        policy = GETPolicy(policy_config(preset, use_amp=name == "bf16")).train()
+        rate = batch_size / _timed(_train_step(policy, torch.optim.Adam(policy.parameters()), batch), seconds)
+        result.setdefault("train_samples_per_s", round(rate, 1))
+        result[f"train_samples_per_s_{name}"] = round(rate, 1)
+        if name == precisions[0]:
+            flops = training_flops(policy, batch) / batch_size
+            result["parameters"] = sum(p.numel() for p in policy.model.parameters())
+    reference = _reference_rate(default, batch, seconds)
+    p50, p99 = select_action_ms(default)
+    result.update(reference_samples_per_s=round(reference, 1), speedup_vs_reference=round(result["train_samples_per_s"] / reference, 3),
+                  train_gflop_per_sample=round(flops / 1e9, 4),
+                  train_gflops=round(flops * result["train_samples_per_s"] / 1e9, 1),
+                  select_action_ms_p50=round(p50, 3), select_action_ms_p99=round(p99, 3))
+    if peak_gflops:
+        result["fraction_of_peak"] = round(result["train_gflops"] / peak_gflops, 3)
+    return result
+
+
+def synthetic_demos(root: Path, frames: int = 20000, episode_steps: int = 400) -> Path:
+    """A demo dataset of random frames in the schema (train-split hands, one per episode): the loader's
+    cost does not depend on the values."""
+    from lerobot.datasets import LeRobotDataset
+
+    from lerobot_get.datasets.embodiments import DemoEmbodiments, write_embodiments
+    from lerobot_get.datasets.schema import FEATURES as SCHEMA
+    from lerobot_get.datasets.schema import FPS, ROBOT_TYPE, TASK
+
+    ids = split_ids("train")
+    dataset = LeRobotDataset.create(repo_id="local/bench", fps=FPS, features=SCHEMA, root=root, robot_type=ROBOT_TYPE,
+                                    use_videos=False)
+    hands = [get_hand(ids[e % len(ids)]) for e in range(frames // episode_steps)]
+    try:
+        for e, hand in enumerate(hands):
+            batch = history_batch(episode_steps, 1, [hand.id], seed=e)
+            episode = {k: (v[:, 0] if k not in ("action", "observation.joint_mask") else v).numpy() for k, v in batch.items()}
+            for t in range(episode_steps):
+                dataset.add_frame({k: v[t] for k, v in episode.items()} | {"task": TASK})
+            dataset.save_episode()
+    finally:
+        dataset.finalize()
+    write_embodiments(root, DemoEmbodiments.of_episodes(hands))
+    return root
+
+
+def end_to_end(root: Path, preset: str, batch_size: int, seconds: float) -> dict:
+    """``lerobot-train``'s loop on a demo dataset: LeRobot's dataset and DataLoader (num_workers 0), the
+    policy's preprocessor, then forward / backward / step; seconds per step in each part."""
+    from lerobot.datasets import LeRobotDataset
+    from lerobot.datasets.factory import resolve_delta_timestamps
+
+    from lerobot_get.policies.get.processor_get import make_get_pre_post_processors
+
+    config = policy_config(preset)
+    dataset = LeRobotDataset("local/" + root.name, root=root)
+    dataset = LeRobotDataset("local/" + root.name, root=root, delta_timestamps=resolve_delta_timestamps(config, dataset.meta))
+    policy = GETPolicy(config, dataset_meta=dataset.meta).train()
+    preprocessor, _ = make_get_pre_post_processors(config, dataset.meta.stats)
+    optimizer = torch.optim.Adam(policy.parameters())
+    loader = iter(torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=0, drop_last=True))
+    data_s, update_s = [], []
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds or len(data_s) < 4:
+        t0 = time.perf_counter()
+        batch = preprocessor(next(loader))
+        t1 = time.perf_counter()
+        _train_step(policy, optimizer, batch)()
+        data_s.append(t1 - t0)
+        update_s.append(time.perf_counter() - t1)
+    data, update = float(np.mean(data_s[1:])), float(np.mean(update_s[1:]))  # the first step warms up
+    return {"batch_size": batch_size, "data_s": round(data, 4), "updt_s": round(update, 4),
+            "data_over_updt": round(data / update, 3), "samples_per_s": round(batch_size / (data + update), 1),
+            "fraction_of_model_only": round(update / (data + update), 3)}
+
+
+def bench_policy(seconds: float = 10.0, batch_size: int = 256, dataset: str | Path | None = None,
+                 end_to_end_batches: tuple[int, ...] = (64, 256)) -> dict:
+    """The whole benchmark: matmul peaks, both presets, the end-to-end data path (small preset)."""
+    shape_tokens = batch_size * 13  # ~ the train split's mean joint count per sample, packed
+    peaks = {}
+    for name, dtype in PRECISIONS.items():
+        peaks[name] = {"2048x2048x2048": round(matmul_gflops(2048, 2048, 2048, dtype), 1)}
+        for preset in ("paper", "small"):
+            d = policy_config(preset).dim_model
+            peaks[name][f"{preset}_qkv_{shape_tokens}x{d}x{3 * d}"] = round(matmul_gflops(shape_tokens, d, 3 * d, dtype), 1)
+    native = ["fp32"] + (["bf16"] if native_bf16() else [])
+    best_peak = max(peaks[p]["2048x2048x2048"] for p in native)
+    result = {"device": "cpu", "cpu_flags": cpu_flags(), "native_bf16": native_bf16(),
+              "torch_threads": torch.get_num_threads(), "peak_gflops": peaks, "best_native_peak_gflops": best_peak,
+              "presets": {p: bench_preset(p, batch_size, seconds, best_peak) for p in ("paper", "small")}}
+    with tempfile.TemporaryDirectory() as tmp:
+        root = Path(dataset) if dataset else synthetic_demos(Path(tmp) / "bench_demos")
+        result["end_to_end"] = {"dataset": str(dataset) if dataset else "synthetic (20k frames, 50 episodes)",
+                                "preset": "small",
+                                "runs": [end_to_end(root, "small", b, seconds) for b in end_to_end_batches]}
     return result

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+import torch
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
 from lerobot.optim.schedulers import LRSchedulerConfig
@@ -28,6 +29,11 @@ ABLATIONS = {
 
 STATE_KEYS = ("observation.state", "observation.pd_target", "observation.phase", "observation.joint_mask",
               "observation.hand_index")
+
+
+def native_bf16() -> bool:
+    """Whether this CPU multiplies bf16 matrices in hardware (AVX512-BF16 or AMX), where autocast pays."""
+    return bool(torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported())
 
 
 @LRSchedulerConfig.register_subclass("inverse_sqrt_with_warmup")
@@ -66,6 +72,9 @@ class GETConfig(PreTrainedConfig):
     self_model: bool = True             # SL: forward-kinematics head, loss weight fk_loss_weight
     dfs_encoding: bool = False          # ET+DFS: learned embedding of the joint's position in DFS order
     fk_loss_weight: float = 2.0
+    # LeRobot's flag: bf16 autocast for training (lerobot-train) and inference (GETPolicy itself).
+    # On by default where the CPU multiplies bf16 in hardware; a CPU without it stays fp32.
+    use_amp: bool = True
     bias_init_std: float = 0.02
     hands: dict[str, dict] = field(default_factory=dict)  # specs of non-family hands (filled from the dataset)
 
@@ -80,6 +89,8 @@ class GETConfig(PreTrainedConfig):
 
     def __post_init__(self):
         super().__post_init__()
+        if self.use_amp and self.device == "cpu" and not native_bf16():
+            self.use_amp = False  # emulated bf16 is slower than fp32
         if self.preset not in PRESETS:
             raise ValueError(f"policy.preset must be one of {', '.join(PRESETS)}, got {self.preset!r}")
         for key, value in PRESETS[self.preset].items():
@@ -107,8 +118,10 @@ class GETConfig(PreTrainedConfig):
         return InverseSqrtWithWarmupSchedulerConfig(warmup_fraction=self.warmup_fraction)
 
     @property
-    def observation_delta_indices(self) -> list[int]:
-        return list(range(1 - self.history, 1))
+    def observation_delta_indices(self) -> None:
+        # single frames from LeRobot's loader; GETPolicy gathers their history windows in memory
+        # (lerobot_get.datasets.history), 25x cheaper a sample than LeRobot's per-sample window query
+        return None
 
     @property
     def action_delta_indices(self) -> None:

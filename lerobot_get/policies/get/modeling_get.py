@@ -8,6 +8,8 @@ LeRobot: it tokenises the demo schema, keeps each env's history, computes the lo
 
 from __future__ import annotations
 
+import copy
+import logging
 from pathlib import Path
 
 import torch
@@ -15,6 +17,7 @@ import torch.nn.functional as F
 from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor, nn
 
+from lerobot_get.datasets.history import HISTORY_KEYS, HistoryWindows
 from lerobot_get.policies.get.configuration_get import GETConfig
 from lerobot_get.policies.get.structure import SLOTS, HandBank, joint_positions
 
@@ -52,21 +55,33 @@ class GraphAttentionBias(nn.Module):
         self.child = table(SLOTS) if parent_child else None
 
     def forward(self, spd: Tensor, parent_distance: Tensor, child_distance: Tensor, key_mask: Tensor) -> list[Tensor]:
-        b, n = key_mask.shape
-        padding = torch.zeros(b, 1, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(~key_mask[:, None, None], float("-inf"))
+        # A batch holds few distinct hands (<= 44 train hands in 256 samples): look the tables up once
+        # per hand and index the result, which also makes the backward pass a small index_add.
+        structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1), key_mask.long()], 1)
+        _, inverse = torch.unique(structure, dim=0, return_inverse=True)
+        hands = len(inverse.unique())
+        first = torch.full((hands,), len(inverse), device=inverse.device).scatter_reduce(
+            0, inverse, torch.arange(len(inverse), device=inverse.device), "amin")
+        spd, parent_distance, child_distance, key_mask = (t[first] for t in (spd, parent_distance, child_distance, key_mask))
+        u, n = key_mask.shape
+        padding = torch.zeros(u, 1, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(~key_mask[:, None, None], float("-inf"))
         if self.spd is None and self.parent is None:
-            return [padding] * self.n_layers
+            return [padding.index_select(0, inverse)] * self.n_layers
         bias = 0
         if self.spd is not None:
             bias = bias + self.spd((spd + 1).clamp(min=0))
         if self.parent is not None:
             bias = bias + self.parent(parent_distance) + self.child(child_distance)
-        bias = bias.view(b, n, n, self.n_layers, self.n_heads).permute(3, 0, 4, 1, 2)  # (L, B, H, N, N)
-        return list((bias + padding).unbind(0))
+        bias = bias.view(u, n, n, self.n_layers, self.n_heads).permute(3, 0, 4, 1, 2)  # (L, U, H, N, N)
+        return [layer.index_select(0, inverse) for layer in (bias + padding).unbind(0)]
 
 
 class EncoderLayer(nn.Module):
-    """Pre-LayerNorm transformer layer; attention through SDPA with a float mask (bias + padding)."""
+    """Pre-LayerNorm transformer layer over packed tokens (only the joints a hand has).
+
+    The per-token maps (norms, QKV, output, feed-forward), nearly all the FLOPs, run on the packed
+    (T, d) tokens; only attention sees the (B, N) layout, through SDPA with a float mask (bias + padding).
+    """
 
     def __init__(self, dim: int, heads: int, feedforward: int, dropout: float):
         super().__init__()
@@ -76,12 +91,17 @@ class EncoderLayer(nn.Module):
         self.feedforward = nn.Sequential(nn.Linear(dim, feedforward), nn.ReLU(), nn.Dropout(dropout), nn.Linear(feedforward, dim))
         self.drop = nn.Dropout(dropout)
 
-    def forward(self, x: Tensor, attn_mask: Tensor) -> Tensor:
-        b, n, d = x.shape
-        q, k, v = self.qkv(self.norm_attention(x)).view(b, n, 3, self.heads, d // self.heads).permute(2, 0, 3, 1, 4)
+    def forward(self, x: Tensor, attn_mask: Tensor, slots: Tensor) -> Tensor:
+        """x (T, d) packed tokens; attn_mask (B, heads|1, N, N); slots (T,) index of each token in B*N."""
+        d = x.shape[1]
+        b, n = attn_mask.shape[0], attn_mask.shape[-1]
+        qkv = self.qkv(self.norm_attention(x))
+        qkv = qkv.new_zeros(b * n, 3 * d).index_copy(0, slots, qkv)  # absent joints: zero q, k, v
+        q, k, v = qkv.view(b, n, 3, self.heads, d // self.heads).permute(2, 0, 3, 1, 4)
         attended = F.scaled_dot_product_attention(q, k, v, attn_mask=attn_mask.to(q.dtype),
                                                   dropout_p=self.dropout if self.training else 0.0)
-        x = x + self.drop(self.out(attended.transpose(1, 2).reshape(b, n, d)))
+        attended = attended.transpose(1, 2).reshape(b * n, d).index_select(0, slots)
+        x = x + self.drop(self.out(attended))
         return x + self.drop(self.feedforward(self.norm_feedforward(x)))
 
 
@@ -103,17 +123,40 @@ class GETModel(nn.Module):
         self.action_head = nn.Linear(d, 1)
         self.fk_head = nn.Linear(d, 3) if config.self_model else None
 
+    def structure(self, mask: Tensor, spd: Tensor, parent_distance: Tensor, child_distance: Tensor,
+                  dfs_position: Tensor) -> dict:
+        """What the hands of a batch fix, whatever the tokens: packing index, attention masks, DFS rows.
+
+        Args:
+            mask: (B, N) bool, the joints each hand has.
+            spd, parent_distance, child_distance: (B, N, N) int graph matrices.
+            dfs_position: (B, N) int position of each joint in the DFS order.
+        """
+        slots = mask.reshape(-1).nonzero()[:, 0]
+        dfs = self.dfs_embedding(dfs_position.reshape(-1)[slots]) if self.dfs_embedding is not None else None
+        return {"mask": mask, "slots": slots, "dfs": dfs,
+                "attn_masks": self.attention_bias(spd, parent_distance, child_distance, mask)}
+
+    def encode(self, tokens: Tensor, structure: dict) -> tuple[Tensor, Tensor | None]:
+        """Tokens (B, N, F) -> action (B, N) and joint position (B, N, 3), zero on absent joints."""
+        mask, slots = structure["mask"], structure["slots"]
+        b, n = mask.shape
+        x = self.embed(self.token_norm(tokens.reshape(b * n, -1).index_select(0, slots)))
+        if structure["dfs"] is not None:
+            x = x + structure["dfs"]
+        for layer, attn_mask in zip(self.layers, structure["attn_masks"], strict=True):
+            x = layer(x, attn_mask, slots)
+        x = self.final_norm(x)
+        action = self.action_head(x)
+        action = action.new_zeros(b * n).index_copy(0, slots, action[:, 0]).view(b, n)
+        if self.fk_head is None:
+            return action, None
+        fk = self.fk_head(x)
+        return action, fk.new_zeros(b * n, 3).index_copy(0, slots, fk).view(b, n, 3)
+
     def forward(self, tokens: Tensor, mask: Tensor, spd: Tensor, parent_distance: Tensor, child_distance: Tensor,
                 dfs_position: Tensor) -> tuple[Tensor, Tensor | None]:
-        x = self.embed(self.token_norm(tokens))
-        if self.dfs_embedding is not None:
-            x = x + self.dfs_embedding(dfs_position)
-        for layer, attn_mask in zip(self.layers, self.attention_bias(spd, parent_distance, child_distance, mask), strict=True):
-            x = layer(x, attn_mask)
-        x = self.final_norm(x)
-        action = self.action_head(x)[..., 0] * mask
-        fk = self.fk_head(x) * mask[..., None] if self.fk_head is not None else None
-        return action, fk
+        return self.encode(tokens, self.structure(mask, spd, parent_distance, child_distance, dfs_position))
 
 
 def tokens(rows: dict[str, Tensor], state: Tensor, pd_target: Tensor, phase: Tensor) -> Tensor:
@@ -140,14 +183,24 @@ class GETPolicy(PreTrainedPolicy):
     def __init__(self, config: GETConfig, dataset_meta=None, **kwargs):
         super().__init__(config)
         config.validate_features()
+        self.windows: HistoryWindows | None = None
         if dataset_meta is not None and getattr(dataset_meta, "root", None) is not None:
+            from lerobot.datasets import LeRobotDataset
+
             from lerobot_get.datasets.embodiments import read_embodiments
 
             for hand_id, hand in read_embodiments(dataset_meta.root).hands.items():
                 if not hand_id.isdigit():  # family hands resolve by id anywhere
                     config.hands.setdefault(hand_id, hand.to_dict())
+            # lerobot-train's loader gives single frames (no observation_delta_indices, 25x cheaper a
+            # sample); forward gathers their history windows from this in-memory copy
+            self.windows = HistoryWindows.from_dataset(LeRobotDataset(dataset_meta.repo_id, root=dataset_meta.root))
+            logging.info(f"GET: {len(self.windows)} frames of {dataset_meta.root} in memory for history windows "
+                         f"({self.windows.nbytes / 2**20:.0f} MiB)")
         self.bank = HandBank(config.hands)
         self.model = GETModel(config)
+        self._structures: dict[tuple, tuple[dict, dict]] = {}
+        self._inference: tuple[tuple, GETModel] | None = None
         self.reset()
 
     def get_optim_params(self) -> dict:
@@ -161,16 +214,66 @@ class GETPolicy(PreTrainedPolicy):
         """New episodes in some envs of the batch: their history restarts from their next frame."""
         self._flush.extend(int(e) for e in envs)
 
+    def _inference_key(self) -> tuple | None:
+        """None while training or when gradients are wanted; otherwise what cached inference state
+        depends on: the weights' versions (optimiser steps and load_state_dict bump them) and device."""
+        if self.training or torch.is_grad_enabled():
+            return None
+        parameters = list(self.model.parameters())
+        return parameters[0].device, tuple(p._version for p in parameters)
+
+    def _hands(self, codes: Tensor, key: tuple | None) -> tuple[dict, dict]:
+        """The hands' rows and the model's structure for them, cached per hand set at inference, so
+        a rollout computes them once."""
+        if key is None:
+            rows = self.bank(codes)
+            return rows, self.model.structure(rows["mask"], rows["spd"], rows["parent_distance"],
+                                              rows["child_distance"], rows["dfs_position"])
+        key = (tuple(codes.round().long().tolist()), *key)
+        if key not in self._structures:
+            if len(self._structures) >= 16:
+                self._structures.clear()
+            rows = self.bank(codes)
+            self._structures[key] = rows, self.model.structure(
+                rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])
+        return self._structures[key]
+
+    def _encoder(self, key: tuple | None) -> GETModel:
+        """The model for this call. At inference with use_amp, a copy whose linear weights are cast to
+        bf16 once: autocast would re-cast every weight on every call, most of a one-frame call's time."""
+        if key is None or not self.config.use_amp:
+            return self.model
+        if self._inference is None or self._inference[0] != key:
+            model = copy.deepcopy(self.model)
+            for module in model.modules():
+                if isinstance(module, nn.Linear):
+                    module.to(torch.bfloat16)
+            self._inference = key, model
+        return self._inference[1]
+
+    def _history_batch(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
+        """Inputs with history (B, H, ...): as given, or gathered for lerobot-train's single frames."""
+        h = self.config.history
+        if batch["observation.state"].dim() == 3:
+            return {k: batch[k][:, -h:] for k in HISTORY_KEYS}
+        if self.windows is None or "index" not in batch:
+            raise ValueError("GET trains on history windows: batches need (B, H, 16) observations, or single frames with "
+                             "their dataset 'index' from a policy built with that dataset's meta (as lerobot-train does)")
+        device = batch["observation.state"].device
+        return {k: v.to(device) for k, v in self.windows.windows(batch["index"], h).items()}
+
     def _predict(self, batch: dict[str, Tensor]) -> tuple[Tensor, Tensor | None, dict[str, Tensor]]:
         """Actions (B, 16), FK (B, 16, 3) and the hands' rows from inputs with history (B, H, ...)."""
-        rows = self.bank(_last_codes(batch["observation.hand_index"]))
+        key = self._inference_key()
+        rows, structure = self._hands(_last_codes(batch["observation.hand_index"]), key)
         x = tokens(rows, batch["observation.state"], batch["observation.pd_target"], batch["observation.phase"])
-        action, fk = self.model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"],
-                                rows["dfs_position"])
-        return action, fk, rows
+        with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.config.use_amp):
+            action, fk = self._encoder(key).encode(x, structure)
+        return action.float(), (fk.float() if fk is not None else None), rows
 
     def forward(self, batch: dict[str, Tensor], reduction: str = "mean") -> tuple[Tensor, dict]:
-        action, fk, rows = self._predict(batch)
+        history = self._history_batch(batch)
+        action, fk, rows = self._predict(history)
         mask = rows["mask"].float()
         joints = mask.sum(1)
         target = batch["action"].reshape(action.shape)
@@ -178,7 +281,8 @@ class GETPolicy(PreTrainedPolicy):
         loss = action_mse
         logs = {"action_mse": action_mse.mean().item()}
         if fk is not None:
-            true = joint_positions(rows, batch["observation.state"][:, -1])
+            with torch.autocast(action.device.type, enabled=False):  # the target in full precision
+                true = joint_positions(rows, history["observation.state"][:, -1].float())
             error = ((fk - true) ** 2).sum(-1)
             loss = loss + self.config.fk_loss_weight * (error * mask).sum(1) / (3 * joints)
             logs["fk_mm"] = ((error.sqrt() * mask).sum() / mask.sum()).item() * 1000

@@ -1,0 +1,110 @@
+"""A demo dataset's frames in memory as tensors, and history windows gathered for a whole batch at once.
+
+LeRobot serves history through ``observation_delta_indices``: per sample and per key it queries the
+Arrow table for the window, 3.7 ms a sample for GET's 6 steps against 0.14 ms for the frame alone
+(measured on a 66k-frame demo dataset), so ``lerobot-train`` spent ~80% of each step loading. A demo
+frame is 234 bytes, so the whole dataset fits in memory (1M frames ≈ 250 MB): :class:`HistoryWindows`
+reads it once through LeRobot's own dataset API, in bulk (Arrow -> numpy), and gathers the windows of
+a batch of frame indices with one tensor index, the same windows LeRobot's loader gives: frames
+``index + 1 - H .. index``, clamped to the episode, so an episode's first frame repeats at its start.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import torch
+
+from lerobot_get.datasets.embodiments import DemoError
+from lerobot_get.datasets.schema import FEATURES
+
+# What a policy reads with history; the rest of the schema (mask, hand code, action) is per frame.
+HISTORY_KEYS = ("observation.state", "observation.pd_target", "observation.phase", "observation.hand_index")
+
+
+def _column(table, key: str) -> np.ndarray:
+    """(frames, width) float32 of a fixed-width list column, or (frames,) of a scalar one, in bulk."""
+    column = table.column(key).combine_chunks()
+    if pa.types.is_list(column.type) or pa.types.is_fixed_size_list(column.type):
+        return column.flatten().to_numpy(zero_copy_only=False).reshape(len(column), -1)
+    return column.to_numpy(zero_copy_only=False)
+
+
+class HistoryWindows:
+    """Every frame of a dataset as tensors, indexed by LeRobot's absolute frame ``index``.
+
+    Args:
+        columns: feature -> (frames, width) tensor, rows in any order.
+        index: (frames,) absolute frame index of each row.
+        episode_start, episode_end: (frames,) absolute index of the first frame of the row's episode,
+            and one past its last.
+    """
+
+    def __init__(self, columns: dict[str, torch.Tensor], index: torch.Tensor, episode_start: torch.Tensor,
+                 episode_end: torch.Tensor):
+        self.columns = columns
+        self.row_of = torch.full((int(index.max()) + 1,), -1, dtype=torch.long)
+        self.row_of[index] = torch.arange(len(index))
+        self.index, self.episode_start, self.episode_end = index, episode_start, episode_end
+
+    @classmethod
+    def from_dataset(cls, dataset) -> HistoryWindows:
+        """From a ``LeRobotDataset`` (its loaded Arrow table and episode bounds)."""
+        table = dataset.hf_dataset.data
+        missing = [k for k in FEATURES if k not in table.column_names]
+        if missing:
+            raise DemoError(f"{dataset.root}: not a lerobot_get demo dataset, features {missing} are missing")
+        columns = {k: torch.from_numpy(np.array(_column(table, k), dtype=np.float32)) for k in FEATURES}
+        index = torch.from_numpy(_column(table, "index").astype(np.int64))
+        episode = _column(table, "episode_index").astype(np.int64)
+        episodes = dataset.meta.episodes
+        start = np.asarray(episodes["dataset_from_index"], dtype=np.int64)
+        end = np.asarray(episodes["dataset_to_index"], dtype=np.int64)
+        order = np.asarray(episodes["episode_index"], dtype=np.int64)
+        first, last = np.zeros(order.max() + 1, dtype=np.int64), np.zeros(order.max() + 1, dtype=np.int64)
+        first[order], last[order] = start, end
+        return cls(columns, index, torch.from_numpy(first[episode]), torch.from_numpy(last[episode]))
+
+    @classmethod
+    def from_root(cls, root: str | Path, repo_id: str | None = None) -> HistoryWindows:
+        from lerobot.datasets import LeRobotDataset
+
+        root = Path(root)
+        return cls.from_dataset(LeRobotDataset(repo_id or f"local/{root.name}", root=root))
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    @property
+    def nbytes(self) -> int:
+        return sum(t.numel() * t.element_size() for t in self.columns.values())
+
+    def rows(self, index: torch.Tensor, history: int) -> torch.Tensor:
+        """(B, H) table rows of the windows ending at absolute frame indices ``index`` (B,)."""
+        index = index.reshape(-1).long().cpu()
+        if index.numel() and (int(index.max()) >= len(self.row_of) or bool((self.row_of[index] < 0).any())):
+            raise DemoError(f"frame index {int(index.max())} is not in the dataset these history windows were read from")
+        row = self.row_of[index]
+        start, end = self.episode_start[row], self.episode_end[row]
+        wanted = index[:, None] + torch.arange(1 - history, 1)[None]
+        return self.row_of[torch.maximum(torch.minimum(wanted, end[:, None] - 1), start[:, None])]
+
+    def windows(self, index: torch.Tensor, history: int, keys=HISTORY_KEYS) -> dict[str, torch.Tensor]:
+        """(B, H, width) history of ``keys`` for the frames at absolute indices ``index`` (B,)."""
+        rows = self.rows(index, history)
+        return {k: self.columns[k][rows] for k in keys}
+
+    def batch(self, index: torch.Tensor, history: int) -> dict[str, torch.Tensor]:
+        """A training batch as LeRobot's loader with ``observation_delta_indices`` gives it: windows
+        for the history keys, single frames for the rest."""
+        index = index.reshape(-1).long()
+        rows = self.row_of[index]
+        frame = {k: v[rows] for k, v in self.columns.items() if k not in HISTORY_KEYS}
+        return frame | self.windows(index, history) | {"index": index}
+
+    def sample(self, batch_size: int, history: int, generator: torch.Generator) -> dict[str, torch.Tensor]:
+        """A batch of frames drawn uniformly with replacement (the experiments' sampler)."""
+        pick = torch.randint(len(self.index), (batch_size,), generator=generator)
+        return self.batch(self.index[pick], history)
