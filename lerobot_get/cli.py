@@ -324,9 +324,8 @@ def cmd_expert_list(args) -> None:
 def cmd_demos_collect(args) -> None:
     from lerobot_get.datasets.collect import CollectConfig, collect
 
-    if args.hours <= 0 or args.envs < 1 or args.seed < 0 or args.threads < 1:
-        raise HandError(f"--hours must be > 0, --envs >= 1, --seed >= 0, --threads >= 1; got hours {args.hours}, "
-                        f"envs {args.envs}, seed {args.seed}, threads {args.threads}")
+    config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
+                           action_noise=args.action_noise)
     hands = [get_hand(i) for i in _hand_ids(args.hands)]
     experts = {}
     for hand in hands:
@@ -335,7 +334,6 @@ def cmd_demos_collect(args) -> None:
             have = sorted(p.parent.name for p in Path(args.experts).glob("*/policy.pt"))
             raise HandError(f"no expert for hand {hand.id}: {path} is missing (experts in {args.experts}: {', '.join(have) or 'none'})")
         experts[hand.id] = path
-    config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads)
     summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json)
     if args.json:
         print(json.dumps(summary))
@@ -571,6 +569,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--envs", type=int, default=100, help="episodes simulated together")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--action-noise", type=float, default=0.0,
+                   help="std of noise on the executed action; the clean expert action is recorded (DART)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_demos_collect)
     p = ds.add_parser("info", help="a demo dataset's hands and each episode's hand and length (checks it too)")

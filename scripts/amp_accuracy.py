@@ -3,7 +3,8 @@
 the FK-only experiment's error on new_graph hands (mm) and the BC loss on held-out demo episodes.
 Prints one JSON object; with --out also writes it there.
 
-    .venv/bin/python scripts/amp_accuracy.py --dataset DEMOS [--seeds 2] [--bc-steps 1500] [--fk-minutes 1] [--out F.json]
+    .venv/bin/python scripts/amp_accuracy.py --dataset DEMOS [--preset small|paper] [--seeds 2] [--bc-steps 1500]
+        [--fk-minutes 1] [--out F.json]
 """
 
 from __future__ import annotations
@@ -21,11 +22,11 @@ from lerobot_get.policies.get.bench import policy_config
 from lerobot_get.policies.get.modeling_get import GETPolicy
 
 
-def bc_run(windows: HistoryWindows, validation: torch.Tensor, seed: int, amp: bool, steps: int, batch_size: int,
-           lr: float) -> dict:
-    """Train the small preset with the lerobot-train loss and optimiser preset; held-out action MSE."""
+def bc_run(windows: HistoryWindows, validation: torch.Tensor, preset: str, seed: int, amp: bool, steps: int,
+           batch_size: int, lr: float) -> dict:
+    """Train with the lerobot-train loss and optimiser preset; held-out action MSE and FK error (mm)."""
     torch.manual_seed(seed)
-    policy = GETPolicy(policy_config("small", use_amp=amp, optimizer_lr=lr)).train()
+    policy = GETPolicy(policy_config(preset, use_amp=amp, optimizer_lr=lr)).train()
     optimizer = torch.optim.Adam(policy.parameters(), lr=lr, betas=policy.config.optimizer_betas)
     scheduler = policy.config.get_scheduler_preset().build(optimizer, steps)
     train = torch.from_numpy(np.setdiff1d(windows.index.numpy(), validation.numpy()))
@@ -42,13 +43,15 @@ def bc_run(windows: HistoryWindows, validation: torch.Tensor, seed: int, amp: bo
     seconds = time.perf_counter() - start
     policy.eval()
     with torch.no_grad():
-        mse = [policy.forward(windows.batch(chunk, policy.config.history))[1]["action_mse"] for chunk in validation.split(4096)]
-    return {"seed": seed, "validation_action_mse": round(float(np.mean(mse)), 5), "train_s": round(seconds, 1)}
+        logs = [policy.forward(windows.batch(chunk, policy.config.history))[1] for chunk in validation.split(2048)]
+    return {"seed": seed, "validation_action_mse": round(float(np.mean([g["action_mse"] for g in logs])), 5),
+            "validation_fk_mm": round(float(np.mean([g["fk_mm"] for g in logs])), 2), "train_s": round(seconds, 1)}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dataset", required=True)
+    parser.add_argument("--preset", choices=["small", "paper"], default="small")
     parser.add_argument("--seeds", type=int, default=2)
     parser.add_argument("--bc-steps", type=int, default=1500)
     parser.add_argument("--batch-size", type=int, default=64)
@@ -60,13 +63,15 @@ def main() -> None:
     starts = windows.episode_start.unique()
     held_out = starts[::10]  # every 10th episode
     validation = windows.index[torch.isin(windows.episode_start, held_out)]
-    result = {"dataset": args.dataset, "frames": len(windows), "validation_frames": len(validation),
+    result = {"dataset": args.dataset, "preset": args.preset, "frames": len(windows), "validation_frames": len(validation),
               "bc": {"steps": args.bc_steps, "batch_size": args.batch_size, "lr": args.lr},
               "fk_only": {"minutes": args.fk_minutes}}
     for name, amp in (("fp32", False), ("bf16", True)):
-        bc = [bc_run(windows, validation, s, amp, args.bc_steps, args.batch_size, args.lr) for s in range(args.seeds)]
-        fk = [train_fk("GET", s, args.fk_minutes, progress=False, amp=amp) for s in range(args.seeds)]
-        result[name] = {"bc_validation_mse": [r["validation_action_mse"] for r in bc], "bc_train_s": [r["train_s"] for r in bc],
+        bc = [bc_run(windows, validation, args.preset, s, amp, args.bc_steps, args.batch_size, args.lr)
+              for s in range(args.seeds)]
+        fk = [train_fk("GET", s, args.fk_minutes, args.preset, progress=False, amp=amp) for s in range(args.seeds)]
+        result[name] = {"bc_validation_mse": [r["validation_action_mse"] for r in bc],
+                        "bc_validation_fk_mm": [r["validation_fk_mm"] for r in bc], "bc_train_s": [r["train_s"] for r in bc],
                         "fk_new_graph_mm": [r["new_graph_mean_mm"] for r in fk], "fk_samples": [r["samples"] for r in fk]}
     print(json.dumps(result))
     if args.out:

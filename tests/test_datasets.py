@@ -246,3 +246,36 @@ def test_collect_cli_errors(tmp_path, capsys):
     assert main(["demos", "collect", "--hands", "001", "--hours", "0", "--out", str(tmp_path / "x")]) == 2
     assert "--hours must be > 0" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_dart_noise_moves_the_hand_but_records_the_clean_expert_action(small_grasps):
+    from lerobot_get.experts.policy import ExpertPolicy
+    from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, Randomization, TaskConfig
+
+    hand = get_hand("001")
+    config = TaskConfig(episode_steps=20, randomization=Randomization(enabled=True, pushes=False))
+    task = CubeRotation(hand, small_grasps("001"), 2, config, seed=0, threads=1, auto_reset=False)
+    expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
+    slots = [int(j) for j in hand.joint_names]
+    try:
+        runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
+                for noise in (0.0, 0.3)}
+    finally:
+        task.close()
+    clean, noisy = runs[0.0][0], runs[0.3][0]
+    assert np.array_equal(clean["observation.state"][0], noisy["observation.state"][0])  # same start
+    assert np.array_equal(clean["action"][0], noisy["action"][0])  # the label is the expert's action there
+    assert not np.allclose(clean["observation.state"][-1], noisy["observation.state"][-1])  # the noise moved the hand
+
+    def executed(episode):  # target_{t+1} - target_t = action_t / 24 where the target stays inside the limits
+        target = episode["observation.pd_target"][:, slots].astype(np.float64)
+        step = np.diff(target, axis=0) / ACTION_SCALE
+        inside = (np.abs(step) < 0.999) & (target[1:] > hand.lower + 1e-5) & (target[1:] < hand.upper - 1e-5)
+        return step[inside], episode["action"][:-1, slots][inside]
+
+    step, label = executed(clean)
+    assert len(step) > 100 and np.allclose(step, label, atol=1e-3)  # noise 0: the recorded action is the one executed
+    step, label = executed(noisy)
+    assert np.std(step - label) == pytest.approx(0.3, rel=0.25)  # noise 0.3: executed = label + N(0, 0.3²)
+    with pytest.raises(DemoError, match="--action-noise in"):
+        CollectConfig(action_noise=2.0)

@@ -47,6 +47,15 @@ class CollectConfig:
     physics: str = "fast"
     episode_steps: int = 400  # 20 s, as in training and evaluation
     threads: int = 2
+    # DART (Laskey et al. 2017): std of Gaussian noise added to the action the hand executes; the
+    # recorded action stays the expert's clean one, so the demos show how to recover from small errors
+    action_noise: float = 0.0
+
+    def __post_init__(self):
+        if self.hours <= 0 or self.num_envs < 1 or self.seed < 0 or self.threads < 1 or not 0 <= self.action_noise <= 1:
+            raise DemoError(f"--hours must be > 0, --envs >= 1, --seed >= 0, --threads >= 1, --action-noise in [0, 1]; "
+                            f"got hours {self.hours}, envs {self.num_envs}, seed {self.seed}, threads {self.threads}, "
+                            f"action noise {self.action_noise}")
 
     def episodes(self) -> int:
         return max(1, math.ceil(self.hours * 3600 * FPS / self.episode_steps))
@@ -67,10 +76,13 @@ def _sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...], episodes: int) -> tuple[list[dict], dict]:
+def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...], episodes: int,
+                  action_noise: float = 0.0) -> tuple[list[dict], dict]:
     """Simulate one round from its own seed; the first ``episodes`` envs' episodes as schema arrays
-    (frames up to and including the step that ended each episode), and the round's yaw and drops."""
+    (frames up to and including the step that ended each episode), and the round's yaw and drops.
+    With ``action_noise`` the hand executes the expert's action plus N(0, noise²), clipped to [-1, 1]."""
     task.rng = np.random.default_rng(seed)
+    noise = np.random.default_rng((*seed, 1))
     task.reset()
     n, steps = task.num_envs, task.config.episode_steps
     slots = slot_index(task.hand)
@@ -88,6 +100,8 @@ def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...
         view["observation.pd_target"][t][:, slots] = task.target
         view["observation.phase"][t] = task.phase
         view["action"][t][:, slots] = action
+        if action_noise:
+            action = np.clip(action + action_noise * noise.standard_normal(action.shape), -1.0, 1.0)
         obs, _, terminated, _, info = task.step(action)
         yaw += info["yaw_step"][alive].sum()
         drops += info["dropped"][alive].sum()
@@ -166,7 +180,8 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
                     count = min(config.num_envs, total - r * config.num_envs)
                     bar.set_postfix(hand=hand.id, round=r)
                     t0 = time.perf_counter()
-                    episodes, round_stats = rollout_round(task, policy, (config.seed, hand_code(hand.id), r), count)
+                    episodes, round_stats = rollout_round(task, policy, (config.seed, hand_code(hand.id), r), count,
+                                                          config.action_noise)
                     t1 = time.perf_counter()
                     write_part(part_dir(out, hand, r), repo_id, hand, episodes)
                     summary["sim_s"] += t1 - t0

@@ -72,9 +72,10 @@ class GETConfig(PreTrainedConfig):
     self_model: bool = True             # SL: forward-kinematics head, loss weight fk_loss_weight
     dfs_encoding: bool = False          # ET+DFS: learned embedding of the joint's position in DFS order
     fk_loss_weight: float = 2.0
-    # LeRobot's flag: bf16 autocast for training (lerobot-train) and inference (GETPolicy itself).
-    # On by default where the CPU multiplies bf16 in hardware; a CPU without it stays fp32.
-    use_amp: bool = True
+    # LeRobot's flag: bf16 autocast for training (lerobot-train) and inference (GETPolicy itself). Unset,
+    # it is on where bf16 pays, measured: CUDA, or a CPU that multiplies bf16 in hardware with
+    # dim_model >= 512 (paper: 2.2x fp32); the small preset's matmuls are too small (overhead-bound).
+    use_amp: bool | None = None
     bias_init_std: float = 0.02
     hands: dict[str, dict] = field(default_factory=dict)  # specs of non-family hands (filled from the dataset)
 
@@ -89,13 +90,16 @@ class GETConfig(PreTrainedConfig):
 
     def __post_init__(self):
         super().__post_init__()
-        if self.use_amp and self.device == "cpu" and not native_bf16():
-            self.use_amp = False  # emulated bf16 is slower than fp32
         if self.preset not in PRESETS:
             raise ValueError(f"policy.preset must be one of {', '.join(PRESETS)}, got {self.preset!r}")
         for key, value in PRESETS[self.preset].items():
             if getattr(self, key) is None:
                 setattr(self, key, value)
+        on_cpu = self.device == "cpu"
+        if self.use_amp is None:
+            self.use_amp = not on_cpu or (native_bf16() and self.dim_model >= 512)
+        elif self.use_amp and on_cpu and not native_bf16():
+            self.use_amp = False  # emulated bf16 is slower than fp32
         if self.dim_model % self.n_heads:
             raise ValueError(f"policy.dim_model {self.dim_model} must be divisible by policy.n_heads {self.n_heads}")
         if self.history < 1:

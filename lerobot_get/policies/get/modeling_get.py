@@ -146,12 +146,13 @@ class GETModel(nn.Module):
             x = x + structure["dfs"]
         for layer, attn_mask in zip(self.layers, structure["attn_masks"], strict=True):
             x = layer(x, attn_mask, slots)
-        x = self.final_norm(x)
-        action = self.action_head(x)
+        with torch.autocast(x.device.type, enabled=False):  # heads in fp32: bf16 would round joint positions to ~0.4 mm
+            x = self.final_norm(x.float())
+            action = self.action_head(x)
+            fk = self.fk_head(x) if self.fk_head is not None else None
         action = action.new_zeros(b * n).index_copy(0, slots, action[:, 0]).view(b, n)
-        if self.fk_head is None:
+        if fk is None:
             return action, None
-        fk = self.fk_head(x)
         return action, fk.new_zeros(b * n, 3).index_copy(0, slots, fk).view(b, n, 3)
 
     def forward(self, tokens: Tensor, mask: Tensor, spd: Tensor, parent_distance: Tensor, child_distance: Tensor,
@@ -245,7 +246,7 @@ class GETPolicy(PreTrainedPolicy):
             return self.model
         if self._inference is None or self._inference[0] != key:
             model = copy.deepcopy(self.model)
-            for module in model.modules():
+            for module in [model.embed, *model.layers.modules()]:  # the heads run in fp32
                 if isinstance(module, nn.Linear):
                     module.to(torch.bfloat16)
             self._inference = key, model
