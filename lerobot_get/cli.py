@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import logging
 import os
@@ -334,7 +335,17 @@ def cmd_demos_collect(args) -> None:
             have = sorted(p.parent.name for p in Path(args.experts).glob("*/policy.pt"))
             raise HandError(f"no expert for hand {hand.id}: {path} is missing (experts in {args.experts}: {', '.join(have) or 'none'})")
         experts[hand.id] = path
-    summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json)
+    actor = actor_id = None
+    if args.student:  # DAgger: the student drives, the expert labels
+        from lerobot_get.eval.sim_policy import CheckpointPolicy
+
+        weights = Path(args.student) / "model.safetensors"
+        if not weights.exists():
+            raise HandError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
+        actor_id = hashlib.sha256(weights.read_bytes()).hexdigest()
+        actor = lambda task: CheckpointPolicy(task, args.student)  # noqa: E731
+    summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
+                      actor_id=actor_id)
     if args.json:
         print(json.dumps(summary))
         return
@@ -569,6 +580,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--envs", type=int, default=100, help="episodes simulated together")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--student", metavar="CHECKPOINT",
+                   help="DAgger: a GET pretrained_model folder drives the hand, the expert labels each frame")
     p.add_argument("--action-noise", type=float, default=0.0,
                    help="std of noise on the executed action; the clean expert action is recorded (DART)")
     p.add_argument("--json", action="store_true")

@@ -245,27 +245,36 @@ def test_collect_cli_errors(tmp_path, capsys):
     assert f"no expert for hand {no_expert}" in capsys.readouterr().err
     assert main(["demos", "collect", "--hands", "001", "--hours", "0", "--out", str(tmp_path / "x")]) == 2
     assert "--hours must be > 0" in capsys.readouterr().err
+    assert main(["demos", "collect", "--hands", "001", "--hours", "0.01", "--student", str(tmp_path), "--out",
+                 str(tmp_path / "x")]) == 2
+    assert "model.safetensors is missing" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
 
 
-def test_dart_noise_moves_the_hand_but_records_the_clean_expert_action(small_grasps):
+def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasps, tmp_path):
+    from lerobot_get.eval.sim_policy import CheckpointPolicy
     from lerobot_get.experts.policy import ExpertPolicy
+    from lerobot_get.policies.get import GETPolicy
+    from lerobot_get.policies.get.bench import policy_config
     from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, Randomization, TaskConfig
 
     hand = get_hand("001")
     config = TaskConfig(episode_steps=20, randomization=Randomization(enabled=True, pushes=False))
     task = CubeRotation(hand, small_grasps("001"), 2, config, seed=0, threads=1, auto_reset=False)
     expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
+    GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
     slots = [int(j) for j in hand.joint_names]
     try:
         runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
                 for noise in (0.0, 0.3)}
+        student = collect_module.rollout_round(task, expert, (0, 1, 0), 2, actor=CheckpointPolicy(task, tmp_path / "student"))[0]
     finally:
         task.close()
     clean, noisy = runs[0.0][0], runs[0.3][0]
-    assert np.array_equal(clean["observation.state"][0], noisy["observation.state"][0])  # same start
-    assert np.array_equal(clean["action"][0], noisy["action"][0])  # the label is the expert's action there
-    assert not np.allclose(clean["observation.state"][-1], noisy["observation.state"][-1])  # the noise moved the hand
+    for driven in (noisy, student[0]):
+        assert np.array_equal(clean["observation.state"][0], driven["observation.state"][0])  # same start
+        assert np.array_equal(clean["action"][0], driven["action"][0])  # the label is the expert's action there
+        assert not np.allclose(clean["observation.state"][-1], driven["observation.state"][-1])  # another path
 
     def executed(episode):  # target_{t+1} - target_t = action_t / 24 where the target stays inside the limits
         target = episode["observation.pd_target"][:, slots].astype(np.float64)
@@ -277,5 +286,7 @@ def test_dart_noise_moves_the_hand_but_records_the_clean_expert_action(small_gra
     assert len(step) > 100 and np.allclose(step, label, atol=1e-3)  # noise 0: the recorded action is the one executed
     step, label = executed(noisy)
     assert np.std(step - label) == pytest.approx(0.3, rel=0.25)  # noise 0.3: executed = label + N(0, 0.3²)
+    step, label = executed(student[0])
+    assert not np.allclose(step, label, atol=0.05)  # the student's actions moved the hand, the expert's were recorded
     with pytest.raises(DemoError, match="--action-noise in"):
         CollectConfig(action_noise=2.0)

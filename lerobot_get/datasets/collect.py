@@ -77,13 +77,19 @@ def _sha256(path: Path) -> str:
 
 
 def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...], episodes: int,
-                  action_noise: float = 0.0) -> tuple[list[dict], dict]:
+                  action_noise: float = 0.0, actor=None) -> tuple[list[dict], dict]:
     """Simulate one round from its own seed; the first ``episodes`` envs' episodes as schema arrays
     (frames up to and including the step that ended each episode), and the round's yaw and drops.
-    With ``action_noise`` the hand executes the expert's action plus N(0, noise²), clipped to [-1, 1]."""
+
+    The recorded action is always the expert's. The hand executes it, or with ``action_noise`` it
+    plus N(0, noise²) clipped to [-1, 1] (DART), or with ``actor`` (DAgger: a student, called like
+    the expert on the observations, with ``reset(envs)``) the actor's action.
+    """
     task.rng = np.random.default_rng(seed)
     noise = np.random.default_rng((*seed, 1))
     task.reset()
+    if actor is not None:
+        actor.reset(np.arange(task.num_envs))
     n, steps = task.num_envs, task.config.episode_steps
     slots = slot_index(task.hand)
     frames = empty_frames(steps * n)
@@ -100,7 +106,9 @@ def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...
         view["observation.pd_target"][t][:, slots] = task.target
         view["observation.phase"][t] = task.phase
         view["action"][t][:, slots] = action
-        if action_noise:
+        if actor is not None:
+            action = actor(obs)
+        elif action_noise:
             action = np.clip(action + action_noise * noise.standard_normal(action.shape), -1.0, 1.0)
         obs, _, terminated, _, info = task.step(action)
         yaw += info["yaw_step"][alive].sum()
@@ -145,9 +153,16 @@ def _check_settings(out: Path, settings: dict) -> None:
 
 
 def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config: CollectConfig = CollectConfig(),
-            repo_id: str | None = None, progress: bool = True) -> dict:
+            repo_id: str | None = None, progress: bool = True, actor=None, actor_id: str | None = None) -> dict:
     """Collect ``config.hours`` of expert demonstrations per hand into the dataset ``out``. Returns a
-    summary: frames, episodes, timings (simulation vs writing), bytes per frame, demo deg/s per hand."""
+    summary: frames, episodes, timings (simulation vs writing), bytes per frame, demo deg/s per hand
+    (of the hand as it was driven: with ``actor``, the student's score on the round's episodes).
+
+    Args:
+        actor: DAgger, optional: ``actor(task)`` gives the policy that drives the hand in ``task``
+            (see :func:`rollout_round`); the expert still labels every frame.
+        actor_id: what identifies the actor for resuming (e.g. a hash of its weights).
+    """
     import datasets
 
     datasets.disable_progress_bars()  # LeRobot's per-episode table maps; our bar counts episodes
@@ -158,7 +173,7 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     if out.exists():
         raise DemoError(f"{out} exists and is not a finished demo dataset; remove it or choose another --out")
     settings = {"hands": [h.id for h in hands], "config": asdict(config),
-                "experts": {h.id: _sha256(experts[h.id]) for h in hands}}
+                "experts": {h.id: _sha256(experts[h.id]) for h in hands}, "actor": actor_id}
     _check_settings(out, settings)
     task_config = TaskConfig(physics=config.physics, episode_steps=config.episode_steps,
                              randomization=Randomization(enabled=True, pushes=False))
@@ -175,13 +190,14 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
             task = CubeRotation(hand, grasps, config.num_envs, task_config, seed=config.seed,
                                 threads=config.threads, auto_reset=False)
             policy = ExpertPolicy.load(experts[hand.id], config.num_envs, hand)
+            driver = actor(task) if actor is not None else None
             try:
                 for r in todo:
                     count = min(config.num_envs, total - r * config.num_envs)
                     bar.set_postfix(hand=hand.id, round=r)
                     t0 = time.perf_counter()
                     episodes, round_stats = rollout_round(task, policy, (config.seed, hand_code(hand.id), r), count,
-                                                          config.action_noise)
+                                                          config.action_noise, driver)
                     t1 = time.perf_counter()
                     write_part(part_dir(out, hand, r), repo_id, hand, episodes)
                     summary["sim_s"] += t1 - t0

@@ -238,7 +238,7 @@ def bench_policy(seconds: float = 10.0, batch_size: int = 256, dataset: str | Pa
             d = policy_config(preset).dim_model
             peaks[name][f"{preset}_qkv_{shape_tokens}x{d}x{3 * d}"] = round(matmul_gflops(shape_tokens, d, 3 * d, dtype), 1)
     native = ["fp32"] + (["bf16"] if native_bf16() else [])
-    best_peak = max(peaks[p]["2048x2048x2048"] for p in native)
+    best_peak = max(v for p in native for v in peaks[p].values())  # the best this machine showed
     result = {"device": "cpu", "cpu_flags": cpu_flags(), "native_bf16": native_bf16(),
               "torch_threads": torch.get_num_threads(), "peak_gflops": peaks, "best_native_peak_gflops": best_peak,
               "presets": {p: bench_preset(p, batch_size, seconds, best_peak) for p in ("paper", "small")}}
