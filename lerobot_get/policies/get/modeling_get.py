@@ -58,9 +58,8 @@ class GraphAttentionBias(nn.Module):
         # A batch holds few distinct hands (<= 44 train hands in 256 samples): look the tables up once
         # per hand and index the result, which also makes the backward pass a small index_add.
         structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1), key_mask.long()], 1)
-        _, inverse = torch.unique(structure, dim=0, return_inverse=True)
-        hands = len(inverse.unique())
-        first = torch.full((hands,), len(inverse), device=inverse.device).scatter_reduce(
+        hands, inverse = torch.unique(structure, dim=0, return_inverse=True)
+        first = torch.full((len(hands),), len(inverse), device=inverse.device).scatter_reduce(
             0, inverse, torch.arange(len(inverse), device=inverse.device), "amin")
         spd, parent_distance, child_distance, key_mask = (t[first] for t in (spd, parent_distance, child_distance, key_mask))
         u, n = key_mask.shape
