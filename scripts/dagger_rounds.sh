@@ -1,0 +1,43 @@
+#!/bin/bash
+# DAgger rounds: the current student drives (0.1 h per hand), the experts label; merged with all earlier
+# data; the student fine-tuned on the aggregate. Resumable. Usage:
+#   scripts/dagger_rounds.sh START_CHECKPOINT BASE_DATASET ROUNDS STEPS
+set -u
+cd "$(dirname "$0")/.."
+export HF_HUB_OFFLINE=1 MUJOCO_GL=egl
+LG=.venv/bin/lerobot-get
+HANDS="001 002 006 009 010 011 021 022 026 103"
+R=outputs/milestone/dagger
+mkdir -p $R
+student=$1; data=$2; rounds=$3; steps=$4
+for r in $(seq 1 $rounds); do
+  d=$R/round${r}_demos
+  if [ ! -f $R/round${r}_collect.json ]; then
+    rm -rf $d $d.parts
+    start=$(date +%s)
+    $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads 2 --student $student --seed $r --out $d --json \
+      > $R/round${r}_collect.json 2> $R/round${r}_collect.log || exit 1
+    echo "round $r collect $(( $(date +%s) - start )) s" >> $R/times.txt
+  fi
+  m=$R/round${r}_all
+  if [ ! -f $m/meta/embodiments.json ]; then
+    rm -rf $m
+    $LG demos merge $data $d --out $m > $R/round${r}_merge.log 2>&1 || exit 1
+  fi
+  out=$R/round${r}_get
+  if [ ! -f $out/checkpoints/last/pretrained_model/model.safetensors ]; then
+    rm -rf $out
+    start=$(date +%s)
+    .venv/bin/lerobot-train --policy.path=$student --policy.optimizer_lr=5e-4 --dataset.repo_id=local/$(basename $m) \
+      --dataset.root=$m --policy.device=cpu --policy.push_to_hub=false --wandb.enable=false --steps=$steps \
+      --batch_size=64 --save_freq=$steps --num_workers=0 --log_freq=500 --output_dir=$out > $out.log 2>&1 || exit 1
+    echo "round $r train $(( $(date +%s) - start )) s" >> $R/times.txt
+  fi
+  student=$out/checkpoints/last/pretrained_model
+  data=$m
+done
+for hand in 001 009 139 004; do
+  e=$R/eval_round${rounds}_$hand
+  [ -f $e.json ] || $LG eval --hand $hand --policy get:$student --envs 32 --steps 400 --json > $e.json 2> $e.log
+done
+echo done
