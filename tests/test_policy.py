@@ -475,3 +475,16 @@ def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos):
     assert row["train_gflop_per_sample"] > 0 and row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
     run = end_to_end(root, "small", batch_size=8, seconds=0.01)
     assert run["data_s"] > 0 and run["updt_s"] > 0 and 0 < run["fraction_of_model_only"] < 1
+
+
+def test_the_shipped_student_loads_and_acts_on_a_hand_it_never_saw():
+    from lerobot_get.paths import SHIPPED_EXPERTS
+
+    path = SHIPPED_EXPERTS.parent / "policies" / "get"
+    policy = GETPolicy.from_pretrained(str(path)).eval()
+    assert policy.config.variant() == "GET" and policy.config.preset == "small"
+    batch, rows = _batch(["139", "585"], h=1)  # new_graph, new_graph_geo
+    frame = {k: v[:, 0] for k, v in batch.items() if k.startswith("observation.")}
+    action = policy.select_action(frame)
+    assert action.shape == (2, 16) and torch.isfinite(action).all() and torch.all(action[~rows["mask"]] == 0)
+    assert action[rows["mask"]].abs().max() > 0.01  # a trained policy, not zeros
