@@ -464,8 +464,9 @@ def test_the_inference_cache_follows_hands_and_weights():
     assert torch.allclose(after, policy._predict(batch)[0].detach(), atol=1e-6)
 
 
-def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos):
-    from lerobot_get.policies.get.bench import bench_preset, end_to_end, matmul_gflops
+def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos, tmp_path):
+    from lerobot_get.datasets.embodiments import demo_info
+    from lerobot_get.policies.get.bench import bench_preset, end_to_end, matmul_gflops, synthetic_demos
 
     root, _ = demos
     assert matmul_gflops(64, 64, 64, torch.bfloat16, seconds=0.01) > 0
@@ -475,6 +476,9 @@ def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos):
     assert row["train_gflop_per_sample"] > 0 and row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
     run = end_to_end(root, "small", batch_size=8, seconds=0.01)
     assert run["data_s"] > 0 and run["updt_s"] > 0 and 0 < run["fraction_of_model_only"] < 1
+    synthetic = synthetic_demos(tmp_path / "synthetic", frames=120, episode_steps=40)  # a checked demo dataset
+    assert [e["length"] for e in demo_info(synthetic)["episodes"]] == [40, 40, 40]
+    assert end_to_end(synthetic, "small", batch_size=8, seconds=0.01)["samples_per_s"] > 0
 
 
 def test_the_shipped_student_loads_and_acts_on_a_hand_it_never_saw():

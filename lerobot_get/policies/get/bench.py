@@ -201,13 +201,14 @@ def end_to_end(root: Path, preset: str, batch_size: int, seconds: float) -> dict
     """``lerobot-train``'s loop on a demo dataset: LeRobot's dataset and DataLoader (num_workers 0), the
     policy's preprocessor, then forward / backward / step; seconds per step in each part."""
     from lerobot.datasets import LeRobotDataset
+    from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
     from lerobot.datasets.factory import resolve_delta_timestamps
 
     from lerobot_get.policies.get.processor_get import make_get_pre_post_processors
 
     config = policy_config(preset)
-    dataset = LeRobotDataset("local/" + root.name, root=root)
-    dataset = LeRobotDataset("local/" + root.name, root=root, delta_timestamps=resolve_delta_timestamps(config, dataset.meta))
+    meta = LeRobotDatasetMetadata("local/" + root.name, root=root)
+    dataset = LeRobotDataset("local/" + root.name, root=root, delta_timestamps=resolve_delta_timestamps(config, meta))
     policy = GETPolicy(config, dataset_meta=dataset.meta).train()
     preprocessor, _ = make_get_pre_post_processors(config, dataset.meta.stats)
     optimizer = torch.optim.Adam(policy.parameters())
