@@ -40,9 +40,11 @@ def main() -> None:
         result["students_driving"][label] = {h: s["deg_per_s"] for h, s in json.loads(path.read_text())["hands"].items()}
     hands = sorted(next(iter(result["students_driving"].values())))
     result["experts_manifest"] = {h: experts[h] for h in hands}  # the paper's protocol, 100 envs x 25 s
-    for path in sorted(runs.glob("eval_*.json")) + sorted((runs / "dagger").glob("eval_*.json")):
-        e = json.loads(path.read_text())
-        result["eval"][path.stem] = {k: e[k] for k in ("hand", "deg_per_s", "drops_per_min", "envs", "steps", "policy")}
+    for folder in (runs, runs / "dagger", runs / "same_data"):
+        for path in sorted(folder.glob("eval_*.json")):
+            e = json.loads(path.read_text())
+            name = path.stem if folder == runs else f"{folder.name}/{path.stem}"
+            result["eval"][name] = {k: e[k] for k in ("hand", "deg_per_s", "drops_per_min", "envs", "steps", "policy")}
     for label, scores in result["students_driving"].items():
         scores["mean"] = round(float(np.mean([scores[h] for h in hands])), 2)
     out.mkdir(parents=True, exist_ok=True)
