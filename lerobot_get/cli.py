@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import logging
 import os
@@ -323,7 +322,7 @@ def cmd_expert_list(args) -> None:
 
 
 def cmd_demos_collect(args) -> None:
-    from lerobot_get.datasets.collect import CollectConfig, collect
+    from lerobot_get.datasets.collect import CollectConfig, collect, file_sha256
 
     config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
                            action_noise=args.action_noise)
@@ -342,7 +341,7 @@ def cmd_demos_collect(args) -> None:
         weights = Path(args.student) / "model.safetensors"
         if not weights.exists():
             raise HandError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
-        actor_id = hashlib.sha256(weights.read_bytes()).hexdigest()
+        actor_id = file_sha256(weights)
         actor = lambda task: CheckpointPolicy(task, args.student)  # noqa: E731
     summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
                       actor_id=actor_id)

@@ -72,7 +72,7 @@ def part_dir(out: Path, hand: Hand, round_index: int) -> Path:
     return parts_dir(out) / hand.id / f"round-{round_index:04d}"
 
 
-def _sha256(path: Path) -> str:
+def file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
@@ -120,8 +120,9 @@ def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...
     return out, {"yaw": float(yaw), "drops": int(drops), "env_seconds": float(length.sum() / FPS)}
 
 
-def write_part(root: Path, repo_id: str, hand: Hand, episodes: list[dict]) -> None:
-    """One finalised LeRobot dataset of ``episodes``; its embodiments file marks it complete."""
+def write_part(root: Path, repo_id: str, hands: list[Hand], episodes: list[dict]) -> None:
+    """One finalised LeRobot dataset of ``episodes`` (schema arrays), recorded on ``hands`` (one per
+    episode); its embodiments file, written last, marks it complete."""
     from lerobot.datasets import LeRobotDataset
 
     if root.exists():
@@ -136,7 +137,7 @@ def write_part(root: Path, repo_id: str, hand: Hand, episodes: list[dict]) -> No
             dataset.save_episode()
     finally:
         dataset.finalize()
-    write_embodiments(root, DemoEmbodiments.of_episodes([hand] * len(episodes)))
+    write_embodiments(root, DemoEmbodiments.of_episodes(hands))
 
 
 def _check_settings(out: Path, settings: dict) -> None:
@@ -173,7 +174,7 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     if out.exists():
         raise DemoError(f"{out} exists and is not a finished demo dataset; remove it or choose another --out")
     settings = {"hands": [h.id for h in hands], "config": asdict(config),
-                "experts": {h.id: _sha256(experts[h.id]) for h in hands}, "actor": actor_id}
+                "experts": {h.id: file_sha256(experts[h.id]) for h in hands}, "actor": actor_id}
     _check_settings(out, settings)
     task_config = TaskConfig(physics=config.physics, episode_steps=config.episode_steps,
                              randomization=Randomization(enabled=True, pushes=False))
@@ -199,7 +200,7 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
                     episodes, round_stats = rollout_round(task, policy, (config.seed, hand_code(hand.id), r), count,
                                                           config.action_noise, driver)
                     t1 = time.perf_counter()
-                    write_part(part_dir(out, hand, r), repo_id, hand, episodes)
+                    write_part(part_dir(out, hand, r), repo_id, [hand] * len(episodes), episodes)
                     summary["sim_s"] += t1 - t0
                     summary["write_s"] += time.perf_counter() - t1
                     summary["frames_written"] += sum(len(e["action"]) for e in episodes)

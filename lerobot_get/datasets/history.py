@@ -100,9 +100,9 @@ class HistoryWindows:
         """A training batch as LeRobot's loader with ``observation_delta_indices`` gives it: windows
         for the history keys, single frames for the rest."""
         index = index.reshape(-1).long()
-        rows = self.row_of[index]
-        frame = {k: v[rows] for k, v in self.columns.items() if k not in HISTORY_KEYS}
-        return frame | self.windows(index, history) | {"index": index}
+        rows = self.rows(index, history)  # (B, H); a window ends at its own frame
+        return ({k: v[rows[:, -1]] for k, v in self.columns.items() if k not in HISTORY_KEYS}
+                | {k: self.columns[k][rows] for k in HISTORY_KEYS} | {"index": index})
 
     def sample(self, batch_size: int, history: int, generator: torch.Generator) -> dict[str, torch.Tensor]:
         """A batch of frames drawn uniformly with replacement (the experiments' sampler)."""

@@ -44,9 +44,8 @@ def _inputs(bank: HandBank, codes: torch.Tensor, rng: torch.Generator, given: to
 
 
 def _model_step(model: GETModel, x, rows, amp: bool = False):
-    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=amp):
-        fk = model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])[1]
-    return fk.float()
+    with torch.autocast("cpu", dtype=torch.bfloat16, enabled=amp):  # the heads, hence fk, stay fp32
+        return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])[1]
 
 
 def joint_error_mm(model: GETModel, bank: HandBank, hand_id: str, samples: int = 2000, seed: int = 0,

@@ -25,6 +25,7 @@ from lerobot_get.policies.get.structure import SLOTS, HandBank
 FEATURES = {"observation.state": (SLOTS,), "observation.pd_target": (SLOTS,), "observation.phase": (2,),
             "observation.joint_mask": (SLOTS,), "observation.hand_index": (1,)}
 PRECISIONS = {"fp32": torch.float32, "bf16": torch.bfloat16}
+SYNTHETIC_FRAMES = 20000  # the end-to-end loop's dataset when none is given
 
 
 def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
@@ -171,29 +172,18 @@ def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, peak
     return result
 
 
-def synthetic_demos(root: Path, frames: int = 20000, episode_steps: int = 400) -> Path:
+def synthetic_demos(root: Path, frames: int = SYNTHETIC_FRAMES, episode_steps: int = 400) -> Path:
     """A demo dataset of random frames in the schema (train-split hands, one per episode): the loader's
     cost does not depend on the values."""
-    from lerobot.datasets import LeRobotDataset
-
-    from lerobot_get.datasets.embodiments import DemoEmbodiments, write_embodiments
-    from lerobot_get.datasets.schema import FEATURES as SCHEMA
-    from lerobot_get.datasets.schema import FPS, ROBOT_TYPE, TASK
+    from lerobot_get.datasets.collect import write_part
 
     ids = split_ids("train")
-    dataset = LeRobotDataset.create(repo_id="local/bench", fps=FPS, features=SCHEMA, root=root, robot_type=ROBOT_TYPE,
-                                    use_videos=False)
     hands = [get_hand(ids[e % len(ids)]) for e in range(frames // episode_steps)]
-    try:
-        for e, hand in enumerate(hands):
-            batch = history_batch(episode_steps, 1, [hand.id], seed=e)
-            episode = {k: (v[:, 0] if k not in ("action", "observation.joint_mask") else v).numpy() for k, v in batch.items()}
-            for t in range(episode_steps):
-                dataset.add_frame({k: v[t] for k, v in episode.items()} | {"task": TASK})
-            dataset.save_episode()
-    finally:
-        dataset.finalize()
-    write_embodiments(root, DemoEmbodiments.of_episodes(hands))
+    episodes = []
+    for e, hand in enumerate(hands):
+        batch = history_batch(episode_steps, 1, [hand.id], seed=e)
+        episodes.append({k: (v if k in ("action", "observation.joint_mask") else v[:, 0]).numpy() for k, v in batch.items()})
+    write_part(root, "local/bench", hands, episodes)
     return root
 
 
@@ -245,7 +235,7 @@ def bench_policy(seconds: float = 10.0, batch_size: int = 256, dataset: str | Pa
               "presets": {p: bench_preset(p, batch_size, seconds, best_peak) for p in ("paper", "small")}}
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(dataset) if dataset else synthetic_demos(Path(tmp) / "bench_demos")
-        result["end_to_end"] = {"dataset": str(dataset) if dataset else "synthetic (20k frames, 50 episodes)",
+        result["end_to_end"] = {"dataset": str(dataset) if dataset else f"synthetic ({SYNTHETIC_FRAMES} frames)",
                                 "preset": "small",
                                 "runs": [end_to_end(root, "small", b, seconds) for b in end_to_end_batches]}
     return result

@@ -225,17 +225,18 @@ class GETPolicy(PreTrainedPolicy):
     def _hands(self, codes: Tensor, key: tuple | None) -> tuple[dict, dict]:
         """The hands' rows and the model's structure for them, cached per hand set at inference, so
         a rollout computes them once."""
-        if key is None:
+        def compute() -> tuple[dict, dict]:
             rows = self.bank(codes)
             return rows, self.model.structure(rows["mask"], rows["spd"], rows["parent_distance"],
                                               rows["child_distance"], rows["dfs_position"])
+
+        if key is None:
+            return compute()
         key = (tuple(codes.round().long().tolist()), *key)
         if key not in self._structures:
             if len(self._structures) >= 16:
                 self._structures.clear()
-            rows = self.bank(codes)
-            self._structures[key] = rows, self.model.structure(
-                rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])
+            self._structures[key] = compute()
         return self._structures[key]
 
     def _encoder(self, key: tuple | None) -> GETModel:
@@ -268,8 +269,8 @@ class GETPolicy(PreTrainedPolicy):
         rows, structure = self._hands(_last_codes(batch["observation.hand_index"]), key)
         x = tokens(rows, batch["observation.state"], batch["observation.pd_target"], batch["observation.phase"])
         with torch.autocast(x.device.type, dtype=torch.bfloat16, enabled=self.config.use_amp):
-            action, fk = self._encoder(key).encode(x, structure)
-        return action.float(), (fk.float() if fk is not None else None), rows
+            action, fk = self._encoder(key).encode(x, structure)  # fp32 out: the heads run in fp32
+        return action, fk, rows
 
     def forward(self, batch: dict[str, Tensor], reduction: str = "mean") -> tuple[Tensor, dict]:
         history = self._history_batch(batch)
@@ -282,7 +283,7 @@ class GETPolicy(PreTrainedPolicy):
         logs = {"action_mse": action_mse.mean().item()}
         if fk is not None:
             with torch.autocast(action.device.type, enabled=False):  # the target in full precision
-                true = joint_positions(rows, history["observation.state"][:, -1].float())
+                true = joint_positions(rows, history["observation.state"][:, -1])
             error = ((fk - true) ** 2).sum(-1)
             loss = loss + self.config.fk_loss_weight * (error * mask).sum(1) / (3 * joints)
             logs["fk_mm"] = ((error.sqrt() * mask).sum() / mask.sum()).item() * 1000
