@@ -5,3 +5,11 @@ train: ["001", "002", "003", "006", "007", "008", "009", "010", "011", "012", "0
 new_graph: ["004", "024", "046", "071", "098", "122", "139", "142", "200", "204"]
 new_geo: ["590", "596", "602", "603", "605", "611", "613", "614", "618", "633"]
 new_graph_geo: ["580", "581", "582", "583", "584", "585", "586", "587", "588", "589"]
+
+# Split sets an experiment takes (lerobot-get experiment table1 --split-set): `paper` is the four lists above.
+# `cpu_scale` keeps the paper's ids but trains only on the train hands that have a shipped expert meeting the
+# bar (read when an experiment starts, and recorded in its results); its new_geo is GET-Zero's own random
+# extension of each of those hands (590 + the hand's index in the train list above, random_extensions.yaml).
+split_sets:
+  paper: {train: train, new_graph: new_graph, new_geo: new_geo, new_graph_geo: new_graph_geo}
+  cpu_scale: {train: train with expert, new_graph: new_graph, new_geo: extensions of train, new_graph_geo: new_graph_geo}

@@ -194,27 +194,6 @@ def cmd_grasps(args) -> None:
         print(json.dumps(results))
 
 
-def _policy_factory(spec: str):
-    from lerobot_get.sim.evaluate import BASELINES
-
-    if spec in BASELINES:
-        return BASELINES[spec]
-    if spec.startswith("get:"):
-        from lerobot_get.eval.sim_policy import CheckpointPolicy
-
-        path = Path(spec.removeprefix("get:"))
-        if not (path / "config.json").exists():
-            raise HandError(f"--policy {spec!r}: {path} is not a LeRobot checkpoint folder (no config.json)")
-        return lambda env: CheckpointPolicy(env, path)
-    from lerobot_get.experts.policy import ExpertPolicy, resolve_expert
-
-    try:
-        path = resolve_expert(spec)
-    except HandError as e:
-        raise HandError(f"unknown --policy {spec!r}: {e} (use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
-    return lambda env: ExpertPolicy.load(path, env.num_envs, env.hand)
-
-
 def _expert_config(args):
     from lerobot_get.experts.train import ExpertConfig
 
@@ -267,6 +246,7 @@ def cmd_expert_farm(args) -> None:
 
 
 def cmd_eval(args) -> None:
+    from lerobot_get.eval.sim_policy import policy_factory
     from lerobot_get.sim.evaluate import evaluate
 
     if args.envs < 1 or args.steps <= 3 or args.seed < 0 or args.threads < 1:
@@ -282,7 +262,7 @@ def cmd_eval(args) -> None:
         if not (nearest.is_dir() and os.access(nearest, os.W_OK)):
             raise HandError(f"--gif {args.gif!r}: cannot write to folder {folder}")
     frames = [] if args.gif else None
-    result = evaluate(hand, _policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
+    result = evaluate(hand, policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
                       physics=args.physics, threads=args.threads, progress=not args.json, frames=frames)
     result["policy"] = args.policy
     if args.gif:
@@ -406,6 +386,43 @@ def cmd_experiment_fk_only(args) -> None:
     for name in MODELS:
         row = table[name]
         print(f"  {name:7s} {row['mean_mm']:7.2f} ± {row['std_mm']:.2f} mm   (paper {PAPER_MM[name][0]:.2f} ± {PAPER_MM[name][1]:.2f})")
+
+
+def _experiment_config(args, **extra):
+    from lerobot_get.eval.table1 import ExperimentConfig
+
+    given = {k: getattr(args, k) for k in ("dataset", "out", "rows", "seeds", "split_set", "preset", "steps", "batch_size",
+                                           "lr", "envs", "eval_steps", "threads", "hands_per_category")}
+    try:  # flags left out take the config's defaults: one place for them
+        return ExperimentConfig(**{k: v for k, v in given.items() if v is not None}, **extra)
+    except ValueError as e:
+        raise HandError(str(e)) from None
+
+
+def cmd_experiment_table1(args) -> None:
+    from lerobot_get.eval.table1 import table1, table_markdown
+
+    table = table1(_experiment_config(args), progress=not args.json)
+    if args.json:
+        print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
+        return
+    print(table_markdown(table), end="")
+    print(f"table1.json (per-hand scores too), table1.md, table1.png in {table['config']['out']}")
+
+
+def cmd_experiment_dataset_size(args) -> None:
+    from lerobot_get.eval.table1 import ZERO_SHOT, dataset_size
+
+    extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
+    result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"zero-shot deg/s against train hands (order {' '.join(result['order'])}); "
+          f"dataset_size.json and .png in {result['config']['out']}")
+    for p in result["points"]:
+        print(f"  {p['row']:7s} seed {p['seed']} {p['hands']:3d} hands: "
+              + "  ".join(f"{c} {p[c]:6.2f}" for c in ZERO_SHOT))
 
 
 def cmd_bench_policy(args) -> None:
@@ -611,6 +628,29 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="outputs/fk_only", help="runs.json (resumable), table.json, fk_only.png")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_experiment_fk_only)
+
+    runs = argparse.ArgumentParser(add_help=False)  # what table1 and dataset-size share: one budget, one protocol
+    runs.add_argument("--dataset", required=True, help="demo dataset of the train hands (lerobot-get demos collect)")
+    runs.add_argument("--out", help="runs, per-hand scores and results; resumable (default outputs/table1)")
+    runs.add_argument("--seeds", type=int, help="(default 3)")
+    runs.add_argument("--split-set", help="a split set of hand_configs/splits.yaml (default cpu_scale)")
+    runs.add_argument("--preset", choices=["small", "paper"], help="(default small)")
+    runs.add_argument("--steps", type=int, help="lerobot-train steps per run, every row (default 4000)")
+    runs.add_argument("--batch-size", type=int, help="(default 64)")
+    runs.add_argument("--lr", type=float, help="(default 5e-4)")
+    runs.add_argument("--envs", type=int, help="evaluation envs per hand (default 32)")
+    runs.add_argument("--eval-steps", type=int, help="evaluation control steps per hand (default 400 = 20 s)")
+    runs.add_argument("--threads", type=int, help="(default 2)")
+    runs.add_argument("--hands-per-category", type=int, help="score only the first K hands of each category")
+    runs.add_argument("--json", action="store_true")
+    p = xs.add_parser("table1", parents=[runs], help="Table 1: rows x seeds trained by lerobot-train, scored on "
+                                                    "train, new_graph, new_geo, new_graph_geo hands")
+    p.add_argument("--rows", nargs="+", help="of ET ET+DFS GET ET+SL ET+PE+SE ET+PE+SL ET+SE+SL (default GET ET ET+DFS)")
+    p.set_defaults(func=cmd_experiment_table1)
+    p = xs.add_parser("dataset-size", parents=[runs], help="Fig. 5: zero-shot deg/s against the number of train hands")
+    p.add_argument("--rows", nargs="+", help="(default GET ET)")
+    p.add_argument("--sizes", type=int, nargs="+", help="numbers of train hands, nested sets (default 1 5 10)")
+    p.set_defaults(func=cmd_experiment_dataset_size)
 
     p = sub.add_parser("eval", help="the paper's metric: cube yaw rate (deg/s) and drops/min")
     p.add_argument("--hand", required=True)

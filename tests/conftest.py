@@ -71,21 +71,22 @@ def shipped_experts(*ids):
     return {i: resolve_expert(f"expert:{i}") for i in ids}
 
 
+def prime_grasps(*hand_ids: str, attempts: int = 64) -> None:
+    """Fill the default grasp caches of these hands by a quicker search (what collect and eval load)."""
+    from lerobot_get.hands import get_hand
+    from lerobot_get.sim.grasps import GraspSearch, cache_path, generate_grasps, save_grasps
+
+    for hand_id in hand_ids:
+        hand = get_hand(hand_id)
+        if not cache_path(hand, "fast", GraspSearch()).exists():
+            grasps, _ = generate_grasps(hand, "fast", GraspSearch(attempts=attempts), progress=False)
+            save_grasps(grasps, cache_path(hand, "fast", GraspSearch()))
+
+
 @pytest.fixture(scope="session")
 def primed_grasps():
     """The default grasp caches of 001 and 009, filled by a quicker search (the collector loads them)."""
-    from lerobot_get.hands import get_hand
-    from lerobot_get.sim.grasps import (
-        GraspSearch,
-        cache_path,
-        generate_grasps,
-        save_grasps,
-    )
-
-    for hand_id in ("001", "009"):
-        hand = get_hand(hand_id)
-        grasps, _ = generate_grasps(hand, "fast", GraspSearch(attempts=64), progress=False)
-        save_grasps(grasps, cache_path(hand, "fast", GraspSearch()))
+    prime_grasps("001", "009")
 
 
 @pytest.fixture(scope="session")

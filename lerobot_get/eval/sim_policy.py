@@ -1,4 +1,4 @@
-"""A LeRobot policy checkpoint (GET) acting in the batched simulator, for ``lerobot-get eval``."""
+"""The policies ``lerobot-get eval`` scores: a LeRobot checkpoint (GET) in the batched simulator, an expert, a baseline."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import torch
 from lerobot_get.hands import HandError
 from lerobot_get.policies.get.processor_get import schema_frame
 from lerobot_get.sim.gym_env import slot_index
+from lerobot_get.sim.evaluate import BASELINES
 from lerobot_get.sim.task import CubeRotation
 
 
@@ -39,3 +40,22 @@ class CheckpointPolicy:
 
     def reset(self, envs: np.ndarray) -> None:
         self.policy.reset_envs(envs)
+
+
+def policy_factory(spec: str):
+    """``zero`` | ``gait`` | ``expert:ID`` | an expert's ``policy.pt`` (or its folder) | ``get:CHECKPOINT``
+    (a GETPolicy ``pretrained_model`` folder) -> a function env -> policy, as ``evaluate`` takes."""
+    if spec in BASELINES:
+        return BASELINES[spec]
+    if spec.startswith("get:"):
+        path = Path(spec.removeprefix("get:"))
+        if not (path / "config.json").exists():
+            raise HandError(f"--policy {spec!r}: {path} is not a LeRobot checkpoint folder (no config.json)")
+        return lambda env: CheckpointPolicy(env, path)
+    from lerobot_get.experts.policy import ExpertPolicy, resolve_expert
+
+    try:
+        path = resolve_expert(spec)
+    except HandError as e:
+        raise HandError(f"unknown --policy {spec!r}: {e} (use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
+    return lambda env: ExpertPolicy.load(path, env.num_envs, env.hand)

@@ -84,7 +84,7 @@ def list_experts(root: Path = SHIPPED_EXPERTS) -> list[dict]:
             m = json.loads(path.read_text())
             row = {"hand": str(m["hand"]), "deg_per_s": float(m["score"]["deg_per_s"]),
                    "drops_per_min": float(m["score"]["drops_per_min"]), "env_steps": int(m["env_steps"]),
-                   "wall_time_s": float(m["wall_time_s"]),
+                   "wall_time_s": float(m["wall_time_s"]), "passes": bool(m["passes"]),
                    "time_to_bar_s": None if m["time_to_12_deg_s"] is None else float(m["time_to_12_deg_s"]),
                    "checkpoint": str(path.with_name("policy.pt"))}
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import itertools
 import zlib
+from collections.abc import Iterable
 
 import numpy as np
 import yaml
@@ -122,6 +123,45 @@ def split_ids(split: str) -> list[str]:
     if split not in SPLITS:
         raise HandError(f"unknown split {split!r} (choose from {', '.join(SPLITS)})")
     return list(_splits()[split])
+
+
+@functools.cache
+def _split_set_rules() -> dict[str, dict[str, str]]:
+    raw = yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())["split_sets"]
+    return {name: {split: str(rules[split]) for split in SPLITS} for name, rules in raw.items()}
+
+
+def split_set_names() -> list[str]:
+    return list(_split_set_rules())
+
+
+def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str]]:
+    """The four splits of a named split set (``split_sets`` in hand_configs/splits.yaml).
+
+    Args:
+        name: e.g. ``paper`` or ``cpu_scale``.
+        expert_hands: ids of the hands that have a shipped expert meeting the bar (the ``train with
+            expert`` rule keeps the paper's train hands among them, in the paper's order).
+    Returns: split -> hand ids; ``extensions of train`` is GET-Zero's random extension of each train hand.
+    """
+    rules = _split_set_rules()
+    if name not in rules:
+        raise HandError(f"unknown split set {name!r} (choose from {', '.join(rules)})")
+    experts, out = set(expert_hands), {}
+    for split in SPLITS:  # train first: the other rules derive from it
+        rule = rules[name][split]
+        if rule in SPLITS:
+            out[split] = list(_splits()[rule])
+        elif rule == "train with expert":
+            out[split] = [h for h in _splits()["train"] if h in experts]
+        elif rule == "extensions of train":
+            base_of = {ext: base for ext, (base, _) in _random_extensions().items() if base in _splits()["train"]}
+            out[split] = [ext for h in out["train"] for ext, base in base_of.items() if base == h]
+        else:
+            raise HandError(f"splits.yaml: split set {name!r} has an unknown rule {rule!r} for {split}")
+    if not out["train"]:
+        raise HandError(f"split set {name!r} has no train hands (none of the paper's train hands has an expert)")
+    return out
 
 
 def hand_split(hand_id: str) -> str | None:

@@ -1,0 +1,391 @@
+"""GET-Zero's Table 1 and Fig. 5 at CPU scale: each row x seed trained on one demo dataset, scored on
+every hand of every category with the paper's metric.
+
+Training is ``lerobot-train --policy.type=get`` itself, run as a subprocess (the user's policy,
+processors, optimiser and scheduler), with one budget for every row. Everything is resumable: a
+finished run is skipped, an interrupted one resumes from its last checkpoint (``--resume``), and each
+hand's score is kept as soon as it is measured. Layout of ``out``::
+
+    <row>/seed<s>/train/          lerobot-train's output_dir (checkpoints/<step>/pretrained_model)
+    <row>/seed<s>/run.json        the training settings, hands, wall time
+    <row>/seed<s>/eval.json       per-hand scores
+    <row>/seed<s>_<n>hands/       the same, trained on the first n train hands only (Fig. 5)
+    experts/eval.json             the shipped experts, same protocol
+    table1.{json,md,png}, dataset_size.{json,png}
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from lerobot_get.datasets.embodiments import check_dataset
+from lerobot_get.experts.policy import list_experts
+from lerobot_get.hands import HandError, SPLITS, get_hand, split_set, split_set_names
+from lerobot_get.hands.files import write_atomic
+from lerobot_get.paths import SHIPPED_EXPERTS
+from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
+
+DEFAULT_ROWS = ("GET", "ET", "ET+DFS")
+EXPERTS_ROW = "RL experts"
+CATEGORY_NAMES = {"train": "Training", "new_graph": "New Graph", "new_geo": "New Geo", "new_graph_geo": "New Graph & Geo"}
+ZERO_SHOT = ("new_graph", "new_geo", "new_graph_geo")
+# GET-Zero Table 1 (deg/s, mean over 5 seeds), for the reader's comparison only.
+PAPER = {"RL experts": {"train": 16.50}, "ET": dict(zip(SPLITS, (14.82, 8.68, 12.92, 8.12))),
+         "ET+DFS": dict(zip(SPLITS, (15.03, 6.45, 14.37, 6.27))), "ET+SL": dict(zip(SPLITS, (14.68, 8.19, 12.71, 7.60))),
+         "ET+PE+SE": dict(zip(SPLITS, (16.03, 9.65, 15.30, 9.05))), "ET+PE+SL": dict(zip(SPLITS, (16.10, 9.56, 15.59, 8.81))),
+         "ET+SE+SL": dict(zip(SPLITS, (16.24, 10.04, 15.74, 9.75))), "GET": dict(zip(SPLITS, (16.32, 10.07, 15.80, 9.75)))}
+# Fig. 5's nested training sets: GET-Zero's shuffled order (DatasetSize*.yaml) where it names our train
+# hands, the rest by id; one hand is 001, as in GET-Zero's DatasetSize1.
+PAPER_SIZE_ORDER = ("127", "009", "121", "023", "131", "154", "002", "169", "103", "123")
+
+
+class ExperimentError(HandError):
+    """An experiment that cannot start or go on (bad settings, a failed training run)."""
+
+
+@dataclass
+class ExperimentConfig:
+    """One training budget and one evaluation protocol for every row of Table 1 and Fig. 5."""
+
+    dataset: str                                   # a demo dataset (lerobot-get demos collect) of the train hands
+    out: str = "outputs/table1"
+    rows: tuple[str, ...] = DEFAULT_ROWS           # keys of configuration_get.ABLATIONS (Fig. 5: GET, ET)
+    seeds: int = 3
+    split_set: str = "cpu_scale"
+    preset: str = "small"
+    steps: int = 4000                              # lerobot-train steps per run
+    batch_size: int = 64
+    lr: float = 5e-4
+    save_freq: int = 1000                          # checkpoints an interrupted run resumes from
+    envs: int = 32                                 # evaluation: envs x control steps per hand, seed 0
+    eval_steps: int = 400
+    threads: int = 2
+    hands_per_category: int | None = None          # score only the first k hands of each category
+    sizes: tuple[int, ...] = (1, 5, 10)            # Fig. 5: numbers of train hands (nested sets)
+
+    def __post_init__(self):
+        self.rows = tuple(self.rows)
+        self.sizes = tuple(self.sizes)
+        unknown = [r for r in self.rows if r not in ABLATIONS]
+        if unknown or not self.rows:
+            raise ValueError(f"rows {unknown or '(none)'} unknown: choose from {', '.join(ABLATIONS)}")
+        if self.split_set not in split_set_names():
+            raise ValueError(f"split set {self.split_set!r} unknown: choose from {', '.join(split_set_names())}")
+        if self.preset not in PRESETS:
+            raise ValueError(f"preset must be one of {', '.join(PRESETS)}, got {self.preset!r}")
+        if min(self.seeds, self.steps, self.batch_size, self.save_freq, self.envs, self.threads) < 1 or self.lr <= 0:
+            raise ValueError(f"seeds, steps, batch_size, save_freq, envs and threads must be >= 1 and lr > 0, got "
+                             f"{self.seeds}, {self.steps}, {self.batch_size}, {self.save_freq}, {self.envs}, "
+                             f"{self.threads}, lr {self.lr}")
+        if self.eval_steps <= 3:
+            raise ValueError(f"eval_steps must be > 3, got {self.eval_steps}")
+        if self.hands_per_category is not None and self.hands_per_category < 1:
+            raise ValueError(f"hands_per_category must be >= 1, got {self.hands_per_category}")
+        if any(n < 1 for n in self.sizes):
+            raise ValueError(f"sizes must be >= 1 train hands, got {list(self.sizes)}")
+
+    def training(self) -> dict:
+        """What a run's checkpoint depends on (a folder trained otherwise is refused, not mixed in)."""
+        return {"dataset": str(Path(self.dataset).resolve()), "preset": self.preset, "steps": self.steps,
+                "batch_size": self.batch_size, "lr": self.lr}
+
+    def protocol(self) -> dict:
+        return {"envs": self.envs, "steps": self.eval_steps, "seed": 0, "physics": "fast"}
+
+
+def splits(config: ExperimentConfig) -> dict[str, list[str]]:
+    """The split set's hands for this dataset. Train: the split's train hands that have a shipped expert
+    meeting the bar and episodes in the dataset (a dataset hand outside the train split is refused: it
+    would leak into the zero-shot categories)."""
+    embodiments, _ = check_dataset(config.dataset)
+    in_dataset = list(embodiments.hands)
+    experts = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["passes"]]
+    train_split = split_set(config.split_set, experts)["train"]
+    outside = [h for h in in_dataset if h not in train_split]
+    if outside:
+        raise ExperimentError(f"dataset {config.dataset} has episodes of hands {outside}, which are not train hands "
+                              f"of split set {config.split_set} ({' '.join(train_split)})")
+    split = split_set(config.split_set, [h for h in experts if h in in_dataset])
+    split["train"] = [h for h in split["train"] if h in in_dataset]
+    return split
+
+
+def scored(config: ExperimentConfig, split: dict[str, list[str]]) -> dict[str, list[str]]:
+    """The hands each category is scored on (the first ``hands_per_category``; training uses all)."""
+    return {c: hands[: config.hands_per_category] for c, hands in split.items()}
+
+
+def size_order(train: list[str]) -> list[str]:
+    """Train hands in the order Fig. 5's nested sets take them (first: 001, as GET-Zero's one-hand set)."""
+    first = ["001"] if "001" in train else []
+    known = [h for h in PAPER_SIZE_ORDER if h in train and h not in first]
+    return first + known + sorted(h for h in train if h not in first and h not in known)
+
+
+def run_folder(out: Path, row: str, seed: int, hands: int | None = None) -> Path:
+    name = f"seed{seed}" if hands is None else f"seed{seed}_{hands}hands"
+    return out / row.replace("+", "_") / name
+
+
+def train_args(config: ExperimentConfig, row: str, seed: int, output_dir: Path, episodes: list[int] | None) -> list[str]:
+    """``lerobot-train`` arguments for one row and seed (the row's ablation flags on the GET policy)."""
+    root = Path(config.dataset)
+    args = ["--policy.type=get", f"--policy.preset={config.preset}", f"--policy.optimizer_lr={config.lr}",
+            *(f"--policy.{k}={str(v).lower()}" for k, v in ABLATIONS[row].items()),
+            f"--dataset.repo_id=local/{root.name}", f"--dataset.root={root}", "--policy.device=cpu",
+            "--policy.push_to_hub=false", "--wandb.enable=false", f"--steps={config.steps}",
+            f"--batch_size={config.batch_size}", f"--seed={seed}", f"--save_freq={config.save_freq}",
+            "--num_workers=0", "--log_freq=500", f"--output_dir={output_dir}"]
+    if episodes is not None:
+        args.append(f"--dataset.episodes=[{','.join(map(str, episodes))}]")
+    return args
+
+
+def _read_json(path: Path) -> dict | None:
+    if not path.exists():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as e:
+        raise ExperimentError(f"{path} is not valid JSON ({e}); move it away to redo that piece") from None
+
+
+def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands: list[str],
+              episodes: list[int] | None) -> Path:
+    """Train (or resume, or find) one run; returns its final ``pretrained_model`` folder."""
+    from lerobot.common.train_utils import get_step_identifier
+
+    settings = config.training() | {"row": row, "seed": seed, "hands": hands}
+    run = _read_json(folder / "run.json")
+    if run is not None and run["settings"] != settings:
+        raise ExperimentError(f"{folder} was trained with other settings ({run['settings']}); use another --out")
+    train = folder / "train"
+    final = train / "checkpoints" / get_step_identifier(config.steps, config.steps) / "pretrained_model"
+    if run is not None and run.get("finished") and (final / "model.safetensors").exists():
+        return final
+    folder.mkdir(parents=True, exist_ok=True)
+    resume = train / "checkpoints" / "last" / "pretrained_model" / "train_config.json"
+    if run is not None and resume.exists():
+        args = [f"--config_path={resume}", "--resume=true"]
+    else:
+        shutil.rmtree(train, ignore_errors=True)  # a run that never checkpointed: start again
+        args = train_args(config, row, seed, train, episodes)
+        run = {"settings": settings, "train_s": 0.0, "finished": False}
+    write_atomic(folder / "run.json", json.dumps(run, indent=1))
+    start = time.perf_counter()
+    env = os.environ | {"HF_HUB_OFFLINE": "1"}
+    with open(folder / "train.log", "a") as log:
+        code = subprocess.run([sys.executable, "-m", "lerobot.scripts.lerobot_train", *args], stdout=log,
+                              stderr=subprocess.STDOUT, env=env).returncode
+    run["train_s"] = round(run["train_s"] + time.perf_counter() - start, 1)
+    run["finished"] = code == 0 and (final / "model.safetensors").exists()
+    write_atomic(folder / "run.json", json.dumps(run, indent=1))
+    if not run["finished"]:
+        raise ExperimentError(f"lerobot-train for {row} seed {seed} stopped (exit {code}) before step {config.steps}; "
+                              f"see {folder / 'train.log'} (run again to resume)")
+    return final
+
+
+def evaluate_hands(spec: str, hands: list[str], path: Path, config: ExperimentConfig, bar: tqdm | None = None) -> dict:
+    """Score ``spec`` (``get:CHECKPOINT`` or ``expert:ID`` per hand when it ends in ':') on each hand,
+    keeping each hand's result in ``path`` as it finishes."""
+    from lerobot_get.eval.sim_policy import policy_factory
+    from lerobot_get.sim.evaluate import evaluate
+
+    saved = _read_json(path) or {"protocol": config.protocol(), "hands": {}}
+    if saved["protocol"] != config.protocol():
+        raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for hand_id in hands:
+        if hand_id not in saved["hands"]:
+            factory = policy_factory(spec + hand_id if spec.endswith(":") else spec)
+            start = time.perf_counter()
+            result = evaluate(get_hand(hand_id), factory, envs=config.envs, steps=config.eval_steps, seed=0,
+                              threads=config.threads, progress=False)
+            saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1)}
+            write_atomic(path, json.dumps(saved, indent=1))
+        if bar is not None:
+            bar.update(1)
+    return {h: saved["hands"][h] for h in hands}
+
+
+def _episodes_of(dataset: Path, hands: list[str]) -> list[int]:
+    embodiments, _ = check_dataset(dataset)
+    return [i for i, h in enumerate(embodiments.episodes) if h in hands]
+
+
+def _category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | None:
+    scored = [per_hand[h] for h in hands if h in per_hand]
+    if not scored:
+        return None
+    return float(np.mean([r["deg_per_s"] for r in scored])), float(np.mean([r["drops_per_min"] for r in scored]))
+
+
+def _row_summary(runs: dict[int, dict], split: dict[str, list[str]]) -> dict:
+    """Per category: mean and std over seeds of the category mean (deg/s), and mean drops/min."""
+    out = {}
+    for category, hands in split.items():
+        scores = [s for s in (_category_scores(r, hands) for r in runs.values()) if s is not None]
+        if scores:
+            deg = [s[0] for s in scores]
+            hands_scored = len([h for h in hands if h in next(iter(runs.values()))])
+            out[category] = {"deg_per_s": round(float(np.mean(deg)), 3), "std": round(float(np.std(deg)), 3),
+                             "drops_per_min": round(float(np.mean([s[1] for s in scores])), 3),
+                             "seeds": len(scores), "hands": hands_scored}
+    return out
+
+
+def table1(config: ExperimentConfig, progress: bool = True) -> dict:
+    """Train and score every row x seed (resumable); write table1.json, table1.md and table1.png to ``out``."""
+    out = Path(config.out)
+    split = splits(config)
+    shown = scored(config, split)
+    hands = [h for category in SPLITS for h in shown[category]]
+    expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
+    pairs = [(row, seed) for seed in range(config.seeds) for row in config.rows]
+    bar = tqdm(total=len(pairs) * len(hands) + len(expert_hands), desc="table1 hands scored", unit="hand",
+               disable=None if progress else True)
+    per_run: dict[str, dict[int, dict]] = {}
+    if expert_hands:
+        per_run[EXPERTS_ROW] = {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json", config, bar)}
+    for row, seed in pairs:
+        folder = run_folder(out, row, seed)
+        bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
+        checkpoint = train_run(config, row, seed, folder, split["train"], None)
+        bar.set_postfix_str(f"scoring {row} seed {seed}")
+        per_run.setdefault(row, {})[seed] = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config, bar)
+    bar.close()
+    table = {"config": asdict(config), "splits": split, "scored": shown, "protocol": config.protocol(),
+             "train_s": {row: {seed: _read_json(run_folder(out, row, seed) / "run.json")["train_s"]
+                               for seed in range(config.seeds)} for row in config.rows},
+             "rows": {row: _row_summary(runs, shown) for row, runs in per_run.items()},
+             "per_hand": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
+    write_atomic(out / "table1.json", json.dumps(table, indent=1))
+    write_atomic(out / "table1.md", table_markdown(table))
+    plot_table1(table, out / "table1.png")
+    return table
+
+
+def _cell(entry: dict | None) -> str:
+    if entry is None:
+        return "–"
+    spread = f" ± {entry['std']:.2f}" if entry["seeds"] > 1 else ""
+    return f"{entry['deg_per_s']:.2f}{spread} ({entry['drops_per_min']:.1f})"
+
+
+def table_markdown(table: dict) -> str:
+    """The paper's layout: deg/s mean ± std over seeds (drops/min), then the paper's figures."""
+    rows = table["rows"]
+    lines = ["| | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |", "|---" * (len(SPLITS) + 1) + "|"]
+    for row, summary in rows.items():
+        lines.append(f"| {row} | " + " | ".join(_cell(summary.get(c)) for c in SPLITS) + " |")
+    baselines = [r for r in ("ET", "ET+DFS") if r in rows]
+    if "GET" in rows and baselines:
+        ratios = []
+        for c in SPLITS:
+            best = max((rows[b][c]["deg_per_s"] for b in baselines if c in rows[b]), default=None)
+            get = rows["GET"].get(c, {}).get("deg_per_s")
+            ratios.append(f"{get / best:.2f}x" if best and best > 0 and get is not None else "–")
+        lines.append("| GET / best of " + ", ".join(baselines) + " | " + " | ".join(ratios) + " |")
+    seeds = max((e["seeds"] for s in rows.values() for e in s.values()), default=0)
+    protocol = table["protocol"]
+    lines += ["", f"deg/s (drops/min), mean ± std over {seeds} seed(s); each category the mean over its hands; "
+              f"{protocol['envs']} envs x {protocol['steps']} control steps per hand, seed {protocol['seed']}. "
+              f"RL experts: the shipped experts, same protocol, hands with an expert only.", "",
+              "GET-Zero (paper, 5 seeds): | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |"]
+    for row in rows:
+        if row in PAPER:
+            lines.append(f"- {row}: " + " | ".join(f"{PAPER[row][c]:.2f}" if c in PAPER[row] else "–" for c in SPLITS))
+    return "\n".join(lines) + "\n"
+
+
+def plot_table1(table: dict, path: Path) -> Path:
+    """Grouped bars: deg/s per category for each row, error bars = std over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = table["rows"]
+    fig, ax = plt.subplots(figsize=(8, 4))
+    width = 0.8 / max(len(rows), 1)
+    x = np.arange(len(SPLITS))
+    for i, (row, summary) in enumerate(rows.items()):
+        values = [summary.get(c, {}).get("deg_per_s", np.nan) for c in SPLITS]
+        errors = [summary.get(c, {}).get("std", 0.0) for c in SPLITS]
+        ax.bar(x + (i - (len(rows) - 1) / 2) * width, values, width, yerr=errors, capsize=3, label=row)
+    ax.set_xticks(x, [CATEGORY_NAMES[c] for c in SPLITS])
+    ax.set_ylabel("cube rotation (deg/s)")
+    seeds = max((e["seeds"] for s in rows.values() for e in s.values()), default=0)
+    ax.set_title(f"Table 1 at CPU scale ({table['config']['split_set']}, {seeds} seed(s))")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend(fontsize=8, ncols=min(len(rows), 4))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
+    """Fig. 5: zero-shot deg/s against the number of train hands (nested sets, ``size_order``); the
+    run on every train hand is Table 1's (same folder). Writes dataset_size.json and .png."""
+    out = Path(config.out)
+    split = splits(config)
+    shown = scored(config, split)
+    order = size_order(split["train"])
+    too_many = [n for n in config.sizes if n > len(order)]
+    if too_many or not config.sizes:
+        raise ExperimentError(f"sizes {too_many or '(none)'}: the split set has {len(order)} train hands")
+    hands = [h for c in ZERO_SHOT for h in shown[c]]
+    jobs = [(n, row, seed) for n in config.sizes for seed in range(config.seeds) for row in config.rows]
+    bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand", disable=None if progress else True)
+    points = []
+    for n, row, seed in jobs:
+        train = order[:n]
+        folder = run_folder(out, row, seed, None if n == len(order) else n)
+        bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
+        episodes = None if n == len(order) else _episodes_of(Path(config.dataset), train)
+        checkpoint = train_run(config, row, seed, folder, split["train"] if n == len(order) else train, episodes)
+        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config, bar)
+        points.append({"hands": n, "train_hands": train, "row": row, "seed": seed,
+                       **{c: round(_category_scores(scores, shown[c])[0], 3) for c in ZERO_SHOT}})
+    bar.close()
+    result = {"config": asdict(config), "order": order, "protocol": config.protocol(), "points": points}
+    write_atomic(out / "dataset_size.json", json.dumps(result, indent=1))
+    plot_dataset_size(result, out / "dataset_size.png")
+    return result
+
+
+def plot_dataset_size(result: dict, path: Path) -> Path:
+    """Mean zero-shot deg/s (over the three unseen categories) against train hands, one line per row."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for row in dict.fromkeys(p["row"] for p in result["points"]):
+        sizes = sorted({p["hands"] for p in result["points"] if p["row"] == row})
+        per_seed = [[np.mean([p[c] for c in ZERO_SHOT]) for p in result["points"] if p["row"] == row and p["hands"] == n]
+                    for n in sizes]
+        ax.errorbar(sizes, [np.mean(v) for v in per_seed], yerr=[np.std(v) for v in per_seed], marker="o", capsize=3,
+                    label=row)
+    ax.set_xlabel("train hands")
+    ax.set_ylabel("zero-shot deg/s (mean of 3 unseen categories)")
+    ax.set_title("Fig. 5 at CPU scale: training-set size")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path

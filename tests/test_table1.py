@@ -1,0 +1,163 @@
+"""Table 1 and Fig. 5 (``lerobot-get experiment table1 / dataset-size``): split sets, settings, and the
+real train -> score -> table path on tiny settings (real lerobot-train, real MuJoCo)."""
+
+import json
+import math
+import os
+
+import pytest
+
+from lerobot_get.cli import main
+from lerobot_get.hands import HandError, split_ids, split_set
+
+
+def test_cpu_scale_split_set_follows_the_experts_and_the_paper_ids():
+    paper_train = split_ids("train")
+    cpu = split_set("cpu_scale", ["009", "001", "139", "103"])  # 139 is new_graph: never a train hand
+    assert cpu["train"] == ["001", "009", "103"]  # the paper's order
+    assert cpu["new_geo"] == [f"{590 + paper_train.index(h)}" for h in cpu["train"]] == ["590", "596", "609"]
+    assert cpu["new_graph"] == split_ids("new_graph") and cpu["new_graph_geo"] == split_ids("new_graph_geo")
+    assert split_set("paper") == {s: split_ids(s) for s in ("train", "new_graph", "new_geo", "new_graph_geo")}
+    with pytest.raises(HandError, match="unknown split set 'tiny'"):
+        split_set("tiny")
+    with pytest.raises(HandError, match="no train hands"):
+        split_set("cpu_scale", ["139"])
+
+
+def test_size_order_starts_with_001_then_the_papers_shuffle():
+    from lerobot_get.eval.table1 import size_order
+
+    assert size_order(["001", "002", "006", "009", "103"]) == ["001", "009", "002", "103", "006"]
+    assert size_order(["006", "002"]) == ["002", "006"]
+
+
+@pytest.mark.parametrize("flags, message", [
+    (["--rows", "GET", "XL"], "rows ['XL'] unknown"),
+    (["--seeds", "0"], "must be >= 1"),
+    (["--lr", "0"], "lr > 0"),
+    (["--eval-steps", "3"], "eval_steps must be > 3"),
+    (["--split-set", "tiny"], "split set 'tiny' unknown"),
+    (["--hands-per-category", "0"], "hands_per_category must be >= 1"),
+])
+def test_experiment_flags_are_refused_by_the_config_with_one_line(flags, message, tmp_path, capsys):
+    assert main(["experiment", "table1", "--dataset", str(tmp_path), *flags]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+def test_a_dataset_with_hands_outside_the_train_split_is_refused(cached_grasps, tmp_path):
+    from conftest import SMALL_COLLECTION, shipped_experts
+
+    from lerobot_get.datasets.collect import collect
+    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, splits
+    from lerobot_get.hands import get_hand
+
+    cached_grasps("139")
+    root = tmp_path / "new_graph_demos"
+    collect([get_hand("139")], shipped_experts("139"), root, SMALL_COLLECTION, progress=False)
+    with pytest.raises(ExperimentError, match=r"hands \['139'\], which are not train hands of split set cpu_scale"):
+        splits(ExperimentConfig(dataset=str(root), out=str(tmp_path / "out")))
+
+
+@pytest.fixture(scope="module")
+def tiny_table(demos, tmp_path_factory):
+    """GET and ET, 1 seed, 2 lerobot-train steps each, scored on the first hand of each category."""
+    from conftest import prime_grasps
+
+    from lerobot_get.eval.table1 import ExperimentConfig, table1
+
+    prime_grasps("004", "590", "580")  # 001 is primed by the demos fixture
+    root, _ = demos
+    config = ExperimentConfig(dataset=str(root), out=str(tmp_path_factory.mktemp("table1")), rows=("GET", "ET"),
+                              seeds=1, steps=2, batch_size=8, save_freq=1, envs=2, eval_steps=8, threads=1,
+                              hands_per_category=1)
+    return config, table1(config, progress=False)
+
+
+def test_table1_trains_each_row_and_scores_every_category(tiny_table):
+    config, table = tiny_table
+    assert table["splits"]["train"] == ["001", "009"]  # the dataset's hands, both with a shipped expert
+    assert table["scored"] == {"train": ["001"], "new_graph": ["004"], "new_geo": ["590"], "new_graph_geo": ["580"]}
+    assert set(table["rows"]) == {"RL experts", "GET", "ET"}
+    for row in ("GET", "ET"):
+        assert set(table["rows"][row]) == {"train", "new_graph", "new_geo", "new_graph_geo"}
+        for entry in table["rows"][row].values():
+            assert math.isfinite(entry["deg_per_s"]) and entry["seeds"] == 1 and entry["hands"] == 1
+        per_hand = table["per_hand"][row]["0"]
+        assert sorted(per_hand) == ["001", "004", "580", "590"]
+        assert all(r["envs"] == 2 and r["steps"] == 8 for r in per_hand.values())
+    assert set(table["rows"]["RL experts"]) == {"train", "new_graph"}  # experts exist for 001 and 004 only
+    # the rows really differ: ET has no graph biases, so its checkpoint holds other weights
+    get_cfg = json.loads((_run(config, "GET") / "train/checkpoints/000002/pretrained_model/config.json").read_text())
+    et_cfg = json.loads((_run(config, "ET") / "train/checkpoints/000002/pretrained_model/config.json").read_text())
+    assert get_cfg["spatial_bias"] and not et_cfg["spatial_bias"] and not et_cfg["self_model"]
+    out = _run(config, "GET").parent.parent
+    md = (out / "table1.md").read_text()
+    assert md.startswith("| | Training | New Graph | New Geo | New Graph & Geo |")
+    assert "| GET / best of ET |" in md and "GET-Zero (paper, 5 seeds)" in md
+    assert (out / "table1.png").stat().st_size > 10_000
+    assert json.loads((out / "table1.json").read_text())["rows"] == table["rows"]
+
+
+def _run(config, row, seed=0):
+    from pathlib import Path
+
+    from lerobot_get.eval.table1 import run_folder
+
+    return run_folder(Path(config.out), row, seed)
+
+
+def test_table1_skips_finished_pieces_and_resumes_an_interrupted_run(tiny_table):
+    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, table1
+
+    config, first = tiny_table
+    get, et = _run(config, "GET"), _run(config, "ET")
+    logs = {p: (p / "train.log").stat().st_size for p in (get, et)}
+    scores = {p: (p / "eval.json").stat().st_mtime_ns for p in (get, et)}
+    again = table1(config, progress=False)
+    assert again["rows"] == first["rows"]
+    assert {p: (p / "train.log").stat().st_size for p in (get, et)} == logs  # nothing trained again
+    assert {p: (p / "eval.json").stat().st_mtime_ns for p in (get, et)} == scores  # nothing scored again
+
+    # interrupt GET after its first checkpoint: step 2 gone, "last" back at step 1, the run unfinished
+    checkpoints = get / "train" / "checkpoints"
+    import shutil
+
+    shutil.rmtree(checkpoints / "000002")
+    (checkpoints / "last").unlink()
+    os.symlink("000001", checkpoints / "last")
+    run = json.loads((get / "run.json").read_text())
+    (get / "run.json").write_text(json.dumps(run | {"finished": False}))
+    (get / "eval.json").unlink()
+    resumed = table1(config, progress=False)
+    assert json.loads((get / "run.json").read_text())["finished"]
+    state = json.loads((checkpoints / "000002" / "training_state" / "training_step.json").read_text())
+    assert state["step"] == 2
+    log = (get / "train.log").read_text()
+    assert (get / "train.log").stat().st_size > logs[get] and "Resum" in log[logs[get]:]
+    assert (et / "train.log").stat().st_size == logs[et]
+    assert set(resumed["rows"]["GET"]) == set(first["rows"]["GET"])
+
+    other = ExperimentConfig(**{**config.__dict__, "steps": 3})
+    with pytest.raises(ExperimentError, match="trained with other settings"):
+        table1(other, progress=False)
+
+
+def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table):
+    from lerobot_get.eval.table1 import ExperimentConfig, dataset_size
+
+    config, _ = tiny_table
+    get = _run(config, "GET")
+    log = (get / "train.log").stat().st_size
+    result = dataset_size(ExperimentConfig(**{**config.__dict__, "rows": ("GET",), "sizes": (1, 2)}), progress=False)
+    assert (get / "train.log").stat().st_size == log  # the 2-hand point is Table 1's run
+    one = get.parent / "seed0_1hands"
+    assert json.loads((one / "run.json").read_text())["settings"]["hands"] == ["001"]
+    from lerobot_get.datasets.embodiments import read_embodiments
+
+    trained_on = json.loads((one / "train/checkpoints/last/pretrained_model/train_config.json").read_text())["dataset"]
+    episodes = read_embodiments(config.dataset).episodes
+    assert trained_on["episodes"] == [i for i, h in enumerate(episodes) if h == "001"] and "009" in episodes
+    assert [(p["hands"], p["train_hands"]) for p in result["points"]] == [(1, ["001"]), (2, ["001", "009"])]
+    assert all(math.isfinite(p[c]) for p in result["points"] for c in ("new_graph", "new_geo", "new_graph_geo"))
+    assert (get.parent.parent / "dataset_size.png").stat().st_size > 10_000
