@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job: the LEAP hand family, the simulator, a shipped expert, a demo dataset, GET trained briefly on it.
+# The main job: the LEAP hand family, the simulator, a shipped expert, a demo dataset, GET trained briefly on it,
+# then the point of it all: the shipped GET and ET checkpoints on hands they never saw.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/venv.sh
@@ -29,16 +30,22 @@ echo; echo "== demonstrations of the shipped experts as one LeRobot dataset (9 e
 rm -rf "$OUT/demos" "$OUT/demos.parts"
 $LG demos collect --hands 001 009 --hours 0.05 --envs 9 --out "$OUT/demos"
 $LG demos info "$OUT/demos"
-echo; echo "== GETPolicy: 100 steps of behaviour cloning on those demos (small preset), then hand 139, never seen"
-rm -rf "$OUT/get_train" "$OUT/get_eval"
+echo; echo "== GETPolicy: 100 steps of behaviour cloning on those demos (small preset), to show the training command"
+rm -rf "$OUT/get_train"
 lerobot lerobot-train "INFO.* step:|Checkpoint" --policy.type=get --policy.preset=small --dataset.repo_id=local/demos \
     --dataset.root="$OUT/demos" --policy.device=cpu --policy.push_to_hub=false --wandb.enable=false --steps=100 \
     --batch_size=16 --save_freq=100 --num_workers=0 --log_freq=100 --output_dir="$OUT/get_train"
-lerobot lerobot-eval "avg_sum_reward|pc_success" --policy.path="$OUT/get_train/checkpoints/last/pretrained_model" \
-    --env.type=leap_cube --env.hand=139 --env.episode_length=200 --eval.n_episodes=1 --eval.batch_size=1 \
-    --policy.device=cpu --output_dir="$OUT/get_eval"
-echo; echo "== the same checkpoint on hand 139 as a LeRobot robot: lerobot-rollout on its MuJoCo twin for 5 s"
+GET=checkpoints/policies/get
+echo; echo "== the shipped GET ($GET) on hand 139, which it never saw: lerobot-eval, then lerobot-rollout on its twin"
+rm -rf "$OUT/get_eval"
+lerobot lerobot-eval "avg_sum_reward|pc_success" --policy.path="$GET" --env.type=leap_cube --env.hand=139 \
+    --env.episode_length=200 --eval.n_episodes=1 --eval.batch_size=1 --policy.device=cpu --output_dir="$OUT/get_eval"
 lerobot lerobot-rollout "Robot connected|Duration limit|Rollout finished" --robot.type=leap_hand --robot.backend=sim \
-    --robot.hand=139 --policy.path="$OUT/get_train/checkpoints/last/pretrained_model" --fps=20 --duration=5 \
-    --device=cpu --return_to_initial_position=false
-echo "done: files in $OUT"
+    --robot.hand=139 --policy.path="$GET" --fps=20 --duration=5 --device=cpu --return_to_initial_position=false
+echo; echo "== zero-shot: the shipped GET and ET on 2 hands of each category (32 envs x 20 s each), experts beside them"
+$LG experiment zero-shot --policy "GET+DAgger=$GET" --policy GET=checkpoints/policies/get_offline \
+    --policy ET=checkpoints/policies/et --hands-per-category 2 --out "$OUT/zero_shot"
+echo; echo "== GET on hand 605 (index joint removed, links lengthened: never seen), as a GIF"
+$LG eval --hand 605 --policy "get:$GET" --envs 4 --steps 200 --gif "$OUT/get_605.gif"
+echo; echo "done in $((SECONDS / 60)) min $((SECONDS % 60)) s: zero-shot table $OUT/zero_shot/zero_shot.md, chart" \
+    "$OUT/zero_shot/zero_shot.png, GIF $OUT/get_605.gif; the rest of the files in $OUT"

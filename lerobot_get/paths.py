@@ -4,7 +4,8 @@ import os
 from pathlib import Path
 
 HAND_CONFIGS = Path(__file__).resolve().parent.parent / "hand_configs"
-SHIPPED_EXPERTS = Path(__file__).resolve().parent.parent / "checkpoints" / "experts"  # policy.pt + manifest.json per hand
+# policy.pt + manifest.json per hand
+SHIPPED_EXPERTS = Path(__file__).resolve().parent.parent / "checkpoints" / "experts"
 
 
 def user_home() -> Path:

@@ -63,7 +63,8 @@ def main() -> None:
     starts = windows.episode_start.unique()
     held_out = starts[::10]  # every 10th episode
     validation = windows.index[torch.isin(windows.episode_start, held_out)]
-    result = {"dataset": args.dataset, "preset": args.preset, "frames": len(windows), "validation_frames": len(validation),
+    result = {"dataset": args.dataset, "preset": args.preset, "frames": len(windows),
+              "validation_frames": len(validation),
               "bc": {"steps": args.bc_steps, "batch_size": args.batch_size, "lr": args.lr},
               "fk_only": {"minutes": args.fk_minutes}}
     for name, amp in (("fp32", False), ("bf16", True)):
@@ -71,8 +72,10 @@ def main() -> None:
               for s in range(args.seeds)]
         fk = [train_fk("GET", s, args.fk_minutes, args.preset, progress=False, amp=amp) for s in range(args.seeds)]
         result[name] = {"bc_validation_mse": [r["validation_action_mse"] for r in bc],
-                        "bc_validation_fk_mm": [r["validation_fk_mm"] for r in bc], "bc_train_s": [r["train_s"] for r in bc],
-                        "fk_new_graph_mm": [r["new_graph_mean_mm"] for r in fk], "fk_samples": [r["samples"] for r in fk]}
+                        "bc_validation_fk_mm": [r["validation_fk_mm"] for r in bc],
+                        "bc_train_s": [r["train_s"] for r in bc],
+                        "fk_new_graph_mm": [r["new_graph_mean_mm"] for r in fk],
+                        "fk_samples": [r["samples"] for r in fk]}
     print(json.dumps(result))
     if args.out:
         with open(args.out, "w") as f:

@@ -22,6 +22,11 @@ import numpy as np
 from lerobot_get.experts.policy import list_experts
 
 
+def deg_per_s_by_hand(path: Path) -> dict[str, float]:
+    """Each hand's deg/s in a collection summary (``demos collect`` JSON)."""
+    return {h: s["deg_per_s"] for h, s in json.loads(path.read_text())["hands"].items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", default="outputs/milestone")
@@ -30,14 +35,15 @@ def main() -> None:
     runs, out = Path(args.runs), Path(args.out)
     experts = {r["hand"]: r["deg_per_s"] for r in list_experts()}
     result = {"experts_manifest": {}, "students_driving": {}, "eval": {}}
-    demos = {"clean demos (expert)": Path("outputs/demos_train_0.2h.json"), "DART 0.2 demos (noisy expert)": runs / "demos_dart0.2.json"}
+    demos = {"clean demos (expert)": Path("outputs/demos_train_0.2h.json"),
+             "DART 0.2 demos (noisy expert)": runs / "demos_dart0.2.json"}
     for name, path in demos.items():
         if path.exists():
-            result["students_driving"][name] = {h: s["deg_per_s"] for h, s in json.loads(path.read_text())["hands"].items()}
+            result["students_driving"][name] = deg_per_s_by_hand(path)
     for path in sorted((runs / "dagger").glob("round*_collect.json")):
         r = int(path.name.removeprefix("round").split("_")[0])
         label = "DART student" if r == 1 else f"after {r - 1} DAgger round{'s' * (r > 2)}"
-        result["students_driving"][label] = {h: s["deg_per_s"] for h, s in json.loads(path.read_text())["hands"].items()}
+        result["students_driving"][label] = deg_per_s_by_hand(path)
     hands = sorted(next(iter(result["students_driving"].values())))
     result["experts_manifest"] = {h: experts[h] for h in hands}  # the paper's protocol, 100 envs x 25 s
     for folder in (runs, runs / "dagger", runs / "same_data"):

@@ -29,7 +29,8 @@ def small_grasps():
 
     def get(hand_id: str, physics: str = "fast"):
         if (hand_id, physics) not in made:
-            made[hand_id, physics] = generate_grasps(get_hand(hand_id), physics, GraspSearch(attempts=24), progress=False)[0]
+            made[hand_id, physics] = generate_grasps(get_hand(hand_id), physics, GraspSearch(attempts=24),
+                                                     progress=False)[0]
         return made[hand_id, physics]
 
     return get
@@ -117,9 +118,9 @@ def trained_get(demos, tmp_path_factory):
     """A small GET trained for 4 steps on the demo dataset by the real ``lerobot-train``: its checkpoint folder."""
     root, _ = demos
     out = tmp_path_factory.mktemp("train") / "run"
-    result = run_lerobot("lerobot-train", "--policy.type=get", "--policy.preset=small", "--dataset.repo_id=local/two_hands",
-                         f"--dataset.root={root}", "--policy.device=cpu", "--policy.push_to_hub=false", "--wandb.enable=false",
-                         "--steps=4", "--batch_size=8", "--save_freq=4", "--num_workers=0", "--log_freq=2",
-                         f"--output_dir={out}", cwd=out.parent)
+    result = run_lerobot("lerobot-train", "--policy.type=get", "--policy.preset=small",
+                         "--dataset.repo_id=local/two_hands", f"--dataset.root={root}", "--policy.device=cpu",
+                         "--policy.push_to_hub=false", "--wandb.enable=false", "--steps=4", "--batch_size=8",
+                         "--save_freq=4", "--num_workers=0", "--log_freq=2", f"--output_dir={out}", cwd=out.parent)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     return out / "checkpoints" / "000004" / "pretrained_model"

@@ -23,8 +23,8 @@ STATUS = 0x55
 BROADCAST = 0xFE
 ACCESS_ERROR = 0x07  # status error: e.g. an EEPROM write while torque is on
 EEPROM_END = 64      # X series: addresses below are EEPROM, writable only with torque off
-ADDR = {"model": 0, "firmware": 6, "id": 7, "homing": 20, "torque": 64, "goal": 116, "present": 132, "voltage": 144, "temperature": 146,
-        "current": 126, "velocity": 128, "current_limit": 38}
+ADDR = {"model": 0, "firmware": 6, "id": 7, "homing": 20, "torque": 64, "goal": 116, "present": 132, "voltage": 144,
+        "temperature": 146, "current": 126, "velocity": 128, "current_limit": 38}
 
 
 def crc16(data: bytes) -> int:
@@ -107,7 +107,8 @@ class _Motors:
         self.ids = sorted(ids)
         self.silent = IdSet(view[SILENT:DEAF])
         self.deaf = IdSet(view[DEAF:CORRUPT])
-        self.motors = {i: Motor(view[TABLES + k * TABLE_SIZE:TABLES + (k + 1) * TABLE_SIZE]) for k, i in enumerate(self.ids)}
+        self.motors = {i: Motor(view[TABLES + k * TABLE_SIZE:TABLES + (k + 1) * TABLE_SIZE])
+                       for k, i in enumerate(self.ids)}
 
     @property
     def corrupt_replies(self) -> int:

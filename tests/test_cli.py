@@ -46,7 +46,8 @@ def test_show_json_contract(capsys):
     assert by_name["1"]["parent"] is None and by_name["0"]["parent"] == "1" and by_name["15"]["parent"] == "13"
     assert by_name["9"]["child_link"] == "fingertip_3"
     n = len(names)
-    assert all(len(rec[k]) == n and all(len(row) == n for row in rec[k]) for k in ("spd", "parent_distance", "child_distance"))
+    assert all(len(rec[k]) == n and all(len(row) == n for row in rec[k])
+               for k in ("spd", "parent_distance", "child_distance"))
     assert rec["parent_distance"][names.index("1")][names.index("3")] == 3
     assert rec["dfs_order"] == ["1", "0", "2", "3", "12", "13", "15", "9"]
 
@@ -73,6 +74,8 @@ def test_fk_json(capsys):
         (["hand", "show", "999", "--json"], "unknown hand id '999'"),
         (["hand", "fk", "142", "--q", '{"5": 0.1}'], "joint(s) 5 that hand 142 does not have"),
         (["hand", "fk", "142", "--q", "{oops"], "--q is not JSON"),
+        (["hand", "fk", "001", "--q", '{"1": 99}'],
+         "hand 001: joint 1 angle 99 rad is outside its limits [-0.314, 2.230]"),
     ],
 )
 def test_bad_input_is_one_line_error(capsys, argv, message, user_home):
@@ -100,7 +103,8 @@ def test_render_png_shows_the_hand(tmp_path):
 
     script = Path(sys.executable).parent / "lerobot-get"
     out = tmp_path / "h.png"
-    subprocess.run([str(script), "hand", "render", "139", "--out", str(out), "--width", "320", "--height", "240"], check=True)
+    subprocess.run([str(script), "hand", "render", "139", "--out", str(out), "--width", "320", "--height", "240"],
+                   check=True)
     img = np.asarray(Image.open(out))
     assert img.shape == (240, 320, 3)
     # the red palm is in the picture, not just background

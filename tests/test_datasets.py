@@ -107,8 +107,8 @@ def test_a_user_hand_travels_with_its_description(user_home, tmp_path):
 def test_merge_keeps_embodiments(demos, tmp_path):
     root, _ = demos
     single = tmp_path / "single_009"
-    collect([get_hand("009")], _experts("009"), single, CollectConfig(hours=2 * 50 / 20 / 3600, num_envs=2,
-                                                                       episode_steps=50, threads=1, seed=3), progress=False)
+    config = CollectConfig(hours=2 * 50 / 20 / 3600, num_envs=2, episode_steps=50, threads=1, seed=3)
+    collect([get_hand("009")], _experts("009"), single, config, progress=False)
     merged = tmp_path / "merged"
     assert main(["demos", "merge", str(single), str(root), "--out", str(merged), "--json"]) == 0
     info = demo_info(merged)
@@ -116,7 +116,8 @@ def test_merge_keeps_embodiments(demos, tmp_path):
     assert [e["hand"] for e in info["episodes"]] == ["009"] * 2 + ["001"] * 6 + ["009"] * 6
     before = demo_info(single)["episodes"] + demo_info(root)["episodes"]
     assert [e["length"] for e in info["episodes"]] == [e["length"] for e in before]
-    assert np.allclose(_frames(merged)["action"][: before[0]["length"]], _frames(single)["action"][: before[0]["length"]])
+    first = before[0]["length"]
+    assert np.allclose(_frames(merged)["action"][:first], _frames(single)["action"][:first])
     assert "| 009 | 12 | 8 |" in (merged / "README.md").read_text()  # the card's hand table
 
 
@@ -176,11 +177,13 @@ def test_an_episode_of_an_unknown_hand(demos, tmp_path):
     data = json.loads(path.read_text())
     data["episodes"][4] = "139"
     path.write_text(json.dumps(data))
-    with pytest.raises(DemoError, match=r"embodiments.json: episode 4 names hand '139', which the file does not describe"):
+    with pytest.raises(DemoError,
+                       match=r"embodiments.json: episode 4 names hand '139', which the file does not describe"):
         read_embodiments(copy)
     data["hands"]["139"] = data["hands"]["001"] | {"code": 139}
     path.write_text(json.dumps(data))
-    with pytest.raises(DemoError, match=r"episode 4 has frames of hand\(s\) \['001'\], but meta/embodiments.json says 139"):
+    with pytest.raises(DemoError,
+                       match=r"episode 4 has frames of hand\(s\) \['001'\], but meta/embodiments.json says 139"):
         check_dataset(copy)
 
 
@@ -192,6 +195,21 @@ def test_a_truncated_parquet_file(demos, tmp_path):
         check_dataset(copy)
     with pytest.raises(DemoError, match="not a lerobot_get demo dataset"):
         read_embodiments(tmp_path)
+
+
+def test_a_truncated_tasks_file(demos, tmp_path, capsys):
+    copy = _copy(demos[0], tmp_path)
+    tasks = copy / "meta" / "tasks.parquet"
+    tasks.write_bytes(tasks.read_bytes()[:-100])
+    with pytest.raises(DemoError,
+                       match=r"meta/tasks.parquet is not a readable parquet file \(truncated or corrupt\?\)"):
+        check_dataset(copy)
+    assert main(["demos", "info", str(copy)]) == 2
+    err = capsys.readouterr().err
+    assert "tasks.parquet is not a readable parquet file" in err and len(err.strip().splitlines()) == 1
+    tasks.unlink()
+    with pytest.raises(DemoError, match=r"meta/tasks.parquet is missing"):
+        check_dataset(copy)
 
 
 def test_push_to_hub_uploads_the_embodiments_and_the_card(demos, monkeypatch):
@@ -215,7 +233,8 @@ def test_push_to_hub_uploads_the_embodiments_and_the_card(demos, monkeypatch):
             calls["tag"] = tag
 
     monkeypatch.setattr(lerobot_dataset, "HfApi", FakeHub)
-    monkeypatch.setattr(DatasetCard, "push_to_hub", lambda card, **kwargs: calls.setdefault("card", (str(card), kwargs)))
+    monkeypatch.setattr(DatasetCard, "push_to_hub",
+                        lambda card, **kwargs: calls.setdefault("card", (str(card), kwargs)))
     root, _ = demos
     push_demos(root, "me/leap_demos", private=True)
     upload = calls["upload_folder"]
@@ -267,7 +286,8 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
     try:
         runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
                 for noise in (0.0, 0.3)}
-        student = collect_module.rollout_round(task, expert, (0, 1, 0), 2, actor=CheckpointPolicy(task, tmp_path / "student"))[0]
+        student = collect_module.rollout_round(task, expert, (0, 1, 0), 2,
+                                               actor=CheckpointPolicy(task, tmp_path / "student"))[0]
     finally:
         task.close()
     clean, noisy = runs[0.0][0], runs[0.3][0]

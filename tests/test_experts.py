@@ -46,6 +46,7 @@ def test_vec_env_contract(small_grasps):
     task.close()
 
 
+@pytest.mark.slow
 def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     hand = get_hand("139")
     out = tmp_path / "run"
@@ -68,7 +69,8 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     assert resumed["curve"][: len(first["curve"])] == first["curve"]
     checkpoint = torch.load(out / "checkpoint.pt", weights_only=False)
     assert checkpoint["infos"]["state"]["iteration"] == 4
-    assert any((checkpoint["actor_state_dict"][k] != saved["actor_state_dict"][k]).any() for k in saved["actor_state_dict"])
+    assert any((checkpoint["actor_state_dict"][k] != saved["actor_state_dict"][k]).any()
+               for k in saved["actor_state_dict"])
     assert len(list((out / "tb").glob("events.*"))) == 2  # one tensorboard file per learn(), not per iteration
     assert not list((out / "tb").glob("model_*.pt"))
     with pytest.raises(FileNotFoundError, match="no checkpoint.pt to resume"):
@@ -102,7 +104,8 @@ def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_pat
     out = tmp_path / "run"
     script = (f"from lerobot_get.experts.train import ExpertConfig, train_expert\n"
               f"from lerobot_get.hands import get_hand\n"
-              f"train_expert(get_hand('139'), {str(out)!r}, iterations=10**6, config=ExpertConfig(**{TINY!r}), progress=False)\n")
+              f"train_expert(get_hand('139'), {str(out)!r}, iterations=10**6, config=ExpertConfig(**{TINY!r}), "
+              f"progress=False)\n")
     child = subprocess.Popen([sys.executable, "-c", script], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120
     while not (out / "checkpoint.pt").exists() and time.monotonic() < deadline and child.poll() is None:
@@ -118,6 +121,7 @@ def test_sigterm_pauses_a_training_at_an_iteration_end_with_a_checkpoint(tmp_pat
     assert resumed["iterations"] == paused + 1
 
 
+@pytest.mark.slow
 def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monkeypatch):
     import lerobot_get.experts.train as train_module
 
@@ -167,7 +171,8 @@ def test_the_bar_wants_speed_without_flinging():
 
 def test_farm_screen_gives_the_rest_of_the_budget_to_the_best_seed_only(tmp_path):
     summary, = farm(["140"], tmp_path, seeds=2, iterations=3, screen=1, config=ExpertConfig(**TINY), progress=False)
-    iterations = {s: json.loads((tmp_path / "140" / f"seed{s}" / "manifest.json").read_text())["iterations"] for s in (0, 1)}
+    iterations = {s: json.loads((tmp_path / "140" / f"seed{s}" / "manifest.json").read_text())["iterations"]
+                  for s in (0, 1)}
     best = summary["best_seed"]
     assert iterations[best] == 3 and iterations[1 - best] == 1
 
@@ -200,7 +205,8 @@ def test_expert_list_reads_and_checks_manifests(tmp_path, capsys):
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     hands = [r["hand"] for r in rows]
     assert hands == sorted(hands) and {"001", "009"} <= set(hands)
-    assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "env_steps", "wall_time_s", "time_to_bar_s", "checkpoint"}
+    assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "env_steps", "wall_time_s", "time_to_bar_s",
+                            "passes", "checkpoint"}
     assert all(meets_bar(r) and Path(r["checkpoint"]).exists() for r in rows)  # every shipped expert
     shutil.copytree(SHIPPED_EXPERTS / "009", tmp_path / "009")
     assert main(["expert", "list", "--root", str(tmp_path)]) == 0

@@ -62,7 +62,8 @@ def test_three_joint_thumb_keeps_motor_15_with_joint_14s_origin_and_limits():
 
 
 def test_dfs_order_is_index_thumb_middle_ring():
-    assert get_hand("001").dfs_order == ("1", "0", "2", "3", "12", "13", "14", "15", "5", "4", "6", "7", "9", "8", "10", "11")
+    assert get_hand("001").dfs_order == ("1", "0", "2", "3", "12", "13", "14", "15",
+                                         "5", "4", "6", "7", "9", "8", "10", "11")
     assert get_hand("142").dfs_order == ("1", "0", "2", "3", "12", "13", "15", "9")
 
 
@@ -102,3 +103,59 @@ def test_spec_round_trips_through_dict():
     for hand_id in ("001", "142", "605"):
         hand = get_hand(hand_id)
         assert Hand.from_dict(hand.to_dict()) == hand
+
+
+def _hands_import_graph() -> dict[str, set[str]]:
+    """lerobot_get.hands module -> the lerobot_get.hands modules it imports, at module or function level."""
+    import ast
+    from pathlib import Path
+
+    import lerobot_get.hands
+
+    pkg = "lerobot_get.hands"
+    root = Path(lerobot_get.hands.__file__).parent
+    modules = {pkg if p.stem == "__init__" else f"{pkg}.{p.stem}": p for p in root.glob("*.py")}
+    graph = {}
+    for name, path in modules.items():
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.Import):
+                deps |= {a.name for a in node.names}
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:  # relative: resolved against this module's package
+                    base = pkg.rsplit(".", node.level - 1)[0]
+                    source = f"{base}.{node.module}" if node.module else base
+                else:
+                    source = node.module
+                # `from pkg import sub` imports the submodule; any other name comes from pkg itself
+                subs = {f"{source}.{a.name}" for a in node.names} & modules.keys()
+                deps |= subs or {source}
+        graph[name] = {d for d in deps if d in modules and d != name}
+    return graph
+
+
+def _cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One import cycle of ``graph`` as a path (first module repeated at the end), or None."""
+    done, path = set(), []
+
+    def visit(name):
+        if name in path:
+            return path[path.index(name):] + [name]
+        if name in done:
+            return None
+        path.append(name)
+        for dep in sorted(graph[name]):
+            if found := visit(dep):
+                return found
+        path.pop()
+        done.add(name)
+        return None
+
+    return next((c for c in map(visit, sorted(graph)) if c), None)
+
+
+def test_hands_modules_import_no_cycle():
+    graph = _hands_import_graph()
+    assert "lerobot_get.hands.user" in graph["lerobot_get.hands.registry"]  # function-level imports are seen
+    cycle = _cycle(graph)
+    assert cycle is None, "import cycle: " + " -> ".join(cycle)

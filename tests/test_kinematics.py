@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 import yourdfpy
 
-from lerobot_get.hands import get_hand
+from lerobot_get.hands import HandError, get_hand
 from lerobot_get.hands.kinematics import joint_positions
 from lerobot_get.hands.mjcf import compile_model
 from lerobot_get.hands.urdf import load_urdf, urdf_text
@@ -44,3 +44,12 @@ def test_fk_at_zero_of_a_palm_joint_is_its_origin():
 def test_fk_rejects_wrong_width():
     with pytest.raises(ValueError, match="16 joints"):
         joint_positions(get_hand("001"), np.zeros(15))
+
+
+def test_fk_refuses_angles_outside_the_joint_limits():
+    hand = get_hand("139")
+    q = np.tile(hand.upper, (2, 3, 1))
+    joint_positions(hand, q)  # the limits themselves are in
+    q[1, 2, hand.index("13")] = -1.0
+    with pytest.raises(HandError, match=r"^hand 139: joint 13 angle -1 rad is outside its limits \[-0\.470, 2\.443\]$"):
+        joint_positions(hand, q)

@@ -40,7 +40,8 @@ def _model(name="GET", **overrides):
 
 def _run(model, rows, x):
     with torch.no_grad():
-        return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])
+        return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"],
+                     rows["dfs_position"])
 
 
 def _tokens(rows, seed=0):
@@ -81,7 +82,8 @@ def test_bias_tables_and_masks():
     assert (spd, parent, int(rows["child_distance"][0, i, j])) == (3, 3, 0)
     assert int(rows["child_distance"][0, j, i]) == 3
     layer, head = 2, 1
-    expected = (bias.spd.weight[spd + 1] + bias.parent.weight[parent] + bias.child.weight[0]).view(config.n_layers, config.n_heads)
+    expected = (bias.spd.weight[spd + 1] + bias.parent.weight[parent] + bias.child.weight[0]).view(
+        config.n_layers, config.n_heads)
     assert torch.allclose(masks[layer][0, head, i, j], expected[layer, head])
     assert torch.all(bias.spd.weight[0] == 0) and torch.all(bias.parent.weight[0] == 0)
     assert 0.005 < bias.spd.weight[1:].std() < 0.05  # N(0, 0.02)
@@ -158,7 +160,8 @@ def _batch(ids, h=6, seed=0):
     b = len(ids)
     q = rows["lower"][:, None] + (rows["upper"] - rows["lower"])[:, None] * torch.rand(b, h, 16, generator=g)
     q = q * rows["mask"][:, None]
-    return {"observation.state": q, "observation.pd_target": q.clone(), "observation.phase": torch.rand(b, h, 2, generator=g),
+    return {"observation.state": q, "observation.pd_target": q.clone(),
+            "observation.phase": torch.rand(b, h, 2, generator=g),
             "observation.joint_mask": rows["mask"][:, None].float().expand(b, h, 16),
             "observation.hand_index": torch.tensor([float(hand_code(i)) for i in ids])[:, None].expand(b, h),
             "action": (torch.rand(b, 16, generator=g) * 2 - 1) * rows["mask"]}, rows
@@ -196,7 +199,8 @@ def test_select_action_keeps_and_flushes_history():
     assert torch.allclose(policy.select_action(frame), first)
     chunk = policy.predict_action_chunk(frame)
     assert chunk.shape == (2, 1, 16)
-    with pytest.raises(ValueError, match=r"missing \['observation.pd_target', 'observation.phase', 'observation.hand_index'\]"):
+    with pytest.raises(ValueError,
+                       match=r"missing \['observation.pd_target', 'observation.phase', 'observation.hand_index'\]"):
         policy.select_action({"observation.state": torch.zeros(1, 11)})  # a robot's angles, no processors
 
 
@@ -262,9 +266,11 @@ def test_scheduler_warms_up_then_decays():
     assert preset.get_optimizer_preset().grad_clip_norm == 1.0
 
 
+@pytest.mark.slow
 def test_lerobot_train_then_eval_through_the_real_cli(trained_get, tmp_path):
     checkpoint = trained_get
-    assert {"config.json", "model.safetensors", "policy_preprocessor.json", "policy_postprocessor.json"} <= {p.name for p in checkpoint.iterdir()}
+    saved = {p.name for p in checkpoint.iterdir()}
+    assert {"config.json", "model.safetensors", "policy_preprocessor.json", "policy_postprocessor.json"} <= saved
     config = json.loads((checkpoint / "config.json").read_text())
     assert config["type"] == "get" and set(config["input_features"]) >= {"observation.state", "observation.hand_index"}
     eval_out = tmp_path / "eval"
@@ -282,7 +288,8 @@ def test_attention_bias_gets_gradients_on_cuda():
     model = model.cuda().train()
     rows = {k: v.cuda() for k, v in _rows("001", "139").items()}
     x = _tokens({k: v.cpu() for k, v in rows.items()}).cuda()
-    action, fk = model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])
+    action, fk = model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"],
+                       rows["dfs_position"])
     (action.square().sum() + fk.square().sum()).backward()
     for table in (model.attention_bias.spd, model.attention_bias.parent, model.attention_bias.child):
         assert table.weight.grad is not None and table.weight.grad[1:].abs().sum() > 0
@@ -295,20 +302,23 @@ def test_model_card_comes_from_the_repository_template():
     assert "| `observation.hand_index` | (1,) | which hand" in card and "datasets: me/leap_demos" in card
 
 
+@pytest.mark.slow
 def test_two_process_training_under_accelerate(demos, tmp_path):
     """LeRobot's multi-process path: accelerate launches 2 CPU processes (DDP over gloo)."""
     root, _ = demos
     out = tmp_path / "ddp"
     result = run_lerobot("accelerate", "launch", "--multi_gpu", "--num_processes", "2", "--num_machines", "1",
-                         "--mixed_precision", "no", "--dynamo_backend", "no", str(BIN / "lerobot-train"), "--policy.type=get",
-                         "--policy.preset=small", "--dataset.repo_id=local/two_hands", f"--dataset.root={root}",
-                         "--policy.device=cpu", "--policy.push_to_hub=false", "--wandb.enable=false", "--steps=2",
-                         "--batch_size=4", "--save_freq=2", "--num_workers=0", f"--output_dir={out}", cwd=tmp_path)
+                         "--mixed_precision", "no", "--dynamo_backend", "no", str(BIN / "lerobot-train"),
+                         "--policy.type=get", "--policy.preset=small", "--dataset.repo_id=local/two_hands",
+                         f"--dataset.root={root}", "--policy.device=cpu", "--policy.push_to_hub=false",
+                         "--wandb.enable=false", "--steps=2", "--batch_size=4", "--save_freq=2", "--num_workers=0",
+                         f"--output_dir={out}", cwd=tmp_path)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     assert "Effective batch size: 4 x 2 = 8" in result.stdout + result.stderr
     assert (out / "checkpoints" / "000002" / "pretrained_model" / "model.safetensors").exists()
 
 
+@pytest.mark.slow
 def test_fk_only_experiment_runs_resumes_and_plots(demos, tmp_path, capsys):
     from lerobot_get.eval.fk_only import fk_only
 
@@ -342,7 +352,8 @@ def test_per_env_history_restarts_after_an_episode_ends():
 def test_our_eval_runs_a_get_checkpoint(tmp_path, capsys, cached_grasps):
     cached_grasps("139")
     _policy().save_pretrained(tmp_path / "ckpt")
-    assert main(["eval", "--hand", "139", "--policy", f"get:{tmp_path / 'ckpt'}", "--envs", "2", "--steps", "12", "--json"]) == 0
+    assert main(["eval", "--hand", "139", "--policy", f"get:{tmp_path / 'ckpt'}", "--envs", "2", "--steps", "12",
+                 "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["hand"] == "139" and np.isfinite(result["deg_per_s"]) and result["steps"] == 12
     assert main(["eval", "--hand", "139", "--policy", f"get:{tmp_path}", "--envs", "2", "--steps", "12"]) == 2
@@ -415,7 +426,8 @@ def test_lerobot_train_batches_get_their_history_in_memory(demos):
     dataset = LeRobotDataset("local/two_hands", root=root)
     trained = GETPolicy(policy.config, dataset_meta=dataset.meta)
     trained.load_state_dict(policy.state_dict())
-    frames = torch.utils.data.default_collate([dataset[i] for i in (0, 3, 50, 101)])  # what lerobot-train's loader gives
+    # what lerobot-train's loader gives
+    frames = torch.utils.data.default_collate([dataset[i] for i in (0, 3, 50, 101)])
     loss, _ = trained.forward(frames, reduction="none")
     with_history = HistoryWindows.from_dataset(dataset).batch(frames["index"], policy.config.history)
     assert torch.allclose(loss, policy.forward(with_history, reduction="none")[0])
@@ -464,6 +476,7 @@ def test_the_inference_cache_follows_hands_and_weights():
     assert torch.allclose(after, policy._predict(batch)[0].detach(), atol=1e-6)
 
 
+@pytest.mark.slow
 def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos, tmp_path):
     from lerobot_get.datasets.embodiments import demo_info
     from lerobot_get.policies.get.bench import bench_preset, end_to_end, matmul_gflops, synthetic_demos
@@ -472,8 +485,10 @@ def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos, tmp_pa
     assert matmul_gflops(64, 64, 64, torch.bfloat16, seconds=0.01) > 0
     row = bench_preset("small", batch_size=8, seconds=0.01, peak_gflops=100.0)
     assert {"train_samples_per_s", "reference_samples_per_s", "speedup_vs_reference", "select_action_ms_p50",
-            "select_action_ms_p99", "train_samples_per_s_fp32", "train_samples_per_s_bf16", "fraction_of_peak"} <= set(row)
-    assert row["train_gflop_per_sample"] > 0 and row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
+            "select_action_ms_p99", "train_samples_per_s_fp32", "train_samples_per_s_bf16",
+            "fraction_of_peak"} <= set(row)
+    assert row["train_gflop_per_sample"] > 0
+    assert row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
     run = end_to_end(root, "small", batch_size=8, seconds=0.01)
     assert run["data_s"] > 0 and run["updt_s"] > 0 and 0 < run["fraction_of_model_only"] < 1
     synthetic = synthetic_demos(tmp_path / "synthetic", frames=120, episode_steps=40)  # a checked demo dataset

@@ -188,13 +188,14 @@ def test_ctrl_c_mid_read_leaves_the_hand_limp(tmp_path, no_prompt, monkeypatch):
         assert not robot.is_connected and {m.table[64] for m in emu.motors.values()} == {0}
 
 
+@pytest.mark.slow
 def test_lerobot_calibrate_homes_every_motor_to_the_open_pose(tmp_path):
     with DynamixelEmulator(_ids("139")) as emu:
         raw = {i: 1000 + 150 * k for k, i in enumerate(_ids("139"))}  # wherever the horns happen to sit
         for i, ticks in raw.items():
             struct.pack_into("<i", emu.motors[i].table, 132, ticks)
-        result = run_lerobot("lerobot-calibrate", "--robot.type=leap_hand", f"--robot.port={emu.port}", "--robot.hand=139",
-                           "--robot.id=mine", f"--robot.calibration_dir={tmp_path}", input="\n")
+        result = run_lerobot("lerobot-calibrate", "--robot.type=leap_hand", f"--robot.port={emu.port}",
+                             "--robot.hand=139", "--robot.id=mine", f"--robot.calibration_dir={tmp_path}", input="\n")
         assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
         stored = json.loads((tmp_path / "mine.json").read_text())
         assert {int(j): c["homing_offset"] for j, c in stored.items()} == {i: 2047 - t for i, t in raw.items()}
@@ -205,8 +206,8 @@ def test_lerobot_calibrate_homes_every_motor_to_the_open_pose(tmp_path):
         struct.pack_into("<i", emu.motors[12].table, 20, 0)
         struct.pack_into("<i", emu.motors[12].table, 132, 1500)
         emu.deaf.add(12)  # acknowledges every write, keeps its table: its homing never takes
-        result = run_lerobot("lerobot-calibrate", "--robot.type=leap_hand", f"--robot.port={emu.port}", "--robot.hand=139",
-                           "--robot.id=again", f"--robot.calibration_dir={tmp_path}", input="\n")
+        result = run_lerobot("lerobot-calibrate", "--robot.type=leap_hand", f"--robot.port={emu.port}",
+                             "--robot.hand=139", "--robot.id=again", f"--robot.calibration_dir={tmp_path}", input="\n")
         assert result.returncode != 0 and "do not read the open pose (0 rad): {'12': -0.84" in result.stderr
         assert not (tmp_path / "again.json").exists()
 
@@ -246,6 +247,7 @@ def test_a_robot_frame_becomes_exactly_what_the_sim_env_shows(cached_grasps):
         pre({"observation.state": torch.zeros(1, 11)})
 
 
+@pytest.mark.slow
 def test_lerobot_rollout_records_a_get_checkpoint_on_the_sim_twin(trained_get, cached_grasps, tmp_path):
     """GET trained on hands 001 and 009 drives hand 139 (never seen) through the real ``lerobot-rollout``."""
     from lerobot.datasets import LeRobotDataset
@@ -255,8 +257,8 @@ def test_lerobot_rollout_records_a_get_checkpoint_on_the_sim_twin(trained_get, c
     root = tmp_path / "rollout_139"
     result = run_lerobot("lerobot-rollout", "--robot.type=leap_hand", "--robot.backend=sim", "--robot.hand=139",
                          f"--policy.path={trained_get}", "--fps=20", "--device=cpu", "--strategy.type=episodic",
-                         "--dataset.repo_id=local/rollout_139", f"--dataset.root={root}", "--dataset.single_task=rotate",
-                         "--dataset.fps=20",
+                         "--dataset.repo_id=local/rollout_139", f"--dataset.root={root}",
+                         "--dataset.single_task=rotate", "--dataset.fps=20",
                          "--dataset.num_episodes=2", "--dataset.episode_time_s=1.5", "--dataset.reset_time_s=0.5",
                          "--dataset.push_to_hub=false", "--play_sounds=false", "--return_to_initial_position=false",
                          cwd=tmp_path)
@@ -301,7 +303,8 @@ def test_health_checks_catch_heat_at_once_and_a_stall_over_three_checks(tmp_path
 def test_calibration_prompt_comes_with_torque_off(tmp_path, monkeypatch):
     with DynamixelEmulator(_ids("139")) as emu:
         torque_at_prompt = []
-        monkeypatch.setattr("builtins.input", lambda *a: torque_at_prompt.append({m.table[64] for m in emu.motors.values()}))
+        monkeypatch.setattr("builtins.input",
+                            lambda *a: torque_at_prompt.append({m.table[64] for m in emu.motors.values()}))
         robot = _robot(emu, tmp_path)
         robot.connect(calibrate=False)  # what lerobot-calibrate does first: the motors are configured, torque on
         assert {m.table[64] for m in emu.motors.values()} == {1} and not torque_at_prompt
@@ -327,11 +330,12 @@ def test_a_target_from_beyond_a_limit_stays_inside_it(tmp_path, no_prompt):
 def test_a_process_that_ends_while_connected_leaves_the_hand_limp(tmp_path):
     script = ("from lerobot_get.robots import LeapHand, LeapHandConfig\n"
               "import pathlib, sys\n"
-              "robot = LeapHand(LeapHandConfig(port=sys.argv[1], hand='139', id='x', calibration_dir=pathlib.Path(sys.argv[2])))\n"
+              "robot = LeapHand(LeapHandConfig(port=sys.argv[1], hand='139', id='x', "
+              "calibration_dir=pathlib.Path(sys.argv[2])))\n"
               "robot.connect()\n"
               "raise SystemExit('a caller failed after connect, never calling disconnect')\n")
     with DynamixelEmulator(_ids("139")) as emu:
-        result = subprocess.run([sys.executable, "-c", script, emu.port, str(tmp_path)], input="\n", capture_output=True,
-                                text=True, timeout=300, check=False)
+        result = subprocess.run([sys.executable, "-c", script, emu.port, str(tmp_path)], input="\n",
+                                capture_output=True, text=True, timeout=300, check=False)
         assert result.returncode == 1 and "never calling disconnect" in result.stderr
         assert {m.table[64] for m in emu.motors.values()} == {0}

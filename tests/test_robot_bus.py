@@ -33,7 +33,8 @@ def test_hand_check_reports_missing_unexpected_and_health(capsys):
         report = check_hand(emu.port, get_hand("139"))
         assert report["missing"] == [12] and report["unexpected"] == [5] and report["wrong_model"] == []
         by_id = {m["id"]: m for m in report["motors"]}
-        assert by_id[0] == {"id": 0, "model_number": LEAP_MODEL_NUMBER, "expected": True, "voltage_v": 5.0, "temperature_c": 31}
+        assert by_id[0] == {"id": 0, "model_number": LEAP_MODEL_NUMBER, "expected": True, "voltage_v": 5.0,
+                            "temperature_c": 31}
         assert by_id[5]["temperature_c"] == 47 and not by_id[5]["expected"]
         assert main(["hand", "check", "--port", emu.port, "--hand", "139", "--json"]) == 0
         assert json.loads(capsys.readouterr().out)["missing"] == [12]

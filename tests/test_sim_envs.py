@@ -24,9 +24,11 @@ def test_eval_zero_action_holds_the_cube_and_is_deterministic():
 
 
 def test_eval_cli_json_and_errors(capsys):
-    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "4", "--steps", "30", "--seed", "1", "--json"]) == 0
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "4", "--steps", "30", "--seed", "1",
+                 "--json"]) == 0
     result = json.loads(capsys.readouterr().out)
-    assert (result["hand"], result["envs"], result["steps"], result["seed"], result["policy"]) == ("139", 4, 30, 1, "gait")
+    settings = (result["hand"], result["envs"], result["steps"], result["seed"], result["policy"])
+    assert settings == ("139", 4, 30, 1, "gait")
     assert np.isfinite(result["deg_per_s"]) and result["drops_per_min"] >= 0
     assert main(["eval", "--hand", "139", "--policy", "zero", "--envs", "2", "--steps", "20"]) == 0
     assert "deg/s" in capsys.readouterr().out
@@ -40,10 +42,15 @@ def test_eval_gif(tmp_path, capsys):
     from PIL import Image
 
     gif = tmp_path / "run.gif"
-    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "2", "--steps", "6", "--gif", str(gif), "--json"]) == 0
+    assert main(["eval", "--hand", "139", "--policy", "gait", "--envs", "2", "--steps", "6", "--gif", str(gif),
+                 "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["gif"] == str(gif)
     with Image.open(gif) as image:
-        assert image.n_frames == 6 and image.size == (320, 240)
+        assert image.n_frames == 6 and image.size == (640, 480)  # legible: >= 480 px wide
+        frame = np.asarray(image.convert("RGB"))
+    # a light backdrop, not black: the top corners are empty space, the centre is hand or cube
+    assert frame[:20, :20].mean() > 180 and frame[:20, -20:].mean() > 180
+    assert np.abs(frame[180:300, 260:380].astype(int) - frame[:20, :20].mean()).mean() > 30
     assert main(["eval", "--hand", "139", "--policy", "gait", "--gif", str(tmp_path / "run.mp4")]) == 2
     assert "--gif must name a .gif file" in capsys.readouterr().err
     (tmp_path / "file.txt").write_text("x")
@@ -68,7 +75,8 @@ def test_gym_env_spaces_steps_and_render():
     env = gym.make(GYM_ID, hand="139", render_mode="rgb_array", width=96, height=64)
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs) and info == {"is_success": False}
-    assert obs["joint_mask"].tolist() == [1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1]  # 139: no middle finger, no 14
+    # 139: no middle finger, no 14
+    assert obs["joint_mask"].tolist() == [1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1]
     assert env.action_space.shape == (16,)
     for _ in range(3):
         obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
@@ -119,12 +127,13 @@ def test_gym_env_passes_gymnasium_checker():
 
 
 def test_lerobot_env_runs_in_lerobot_eval_rollout():
-    import lerobot_policy_get  # noqa: F401  (what LeRobot's plugin discovery imports)
     from lerobot.envs.configs import EnvConfig
     from lerobot.envs.factory import make_env, make_env_pre_post_processors
     from lerobot.processor import PolicyProcessorPipeline
     from lerobot.processor.converters import policy_action_to_transition, transition_to_policy_action
     from lerobot.scripts.lerobot_eval import rollout
+
+    import lerobot_policy_get  # noqa: F401  (what LeRobot's plugin discovery imports)
 
     cfg = EnvConfig.get_choice_class("leap_cube")(hand="139", episode_length=6)
     envs = make_env(cfg, n_envs=2)
@@ -140,7 +149,8 @@ def test_lerobot_env_runs_in_lerobot_eval_rollout():
 
     env_pre, env_post = make_env_pre_post_processors(cfg, None)
     pre = PolicyProcessorPipeline(steps=[])
-    post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition, to_output=transition_to_policy_action)
+    post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition,
+                                   to_output=transition_to_policy_action)
     out = rollout(vec, HoldStill(), env_pre, env_post, pre, post, seeds=[0, 1])
     assert out["action"].shape == (2, 6, 16) and out["reward"].shape == (2, 6)
     assert out["done"][:, -1].all() and not out["success"].any()

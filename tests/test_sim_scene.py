@@ -24,7 +24,8 @@ def test_cube_rests_on_the_palm(hand_id, physics):
     assert np.isfinite(data.qpos).all()
     assert np.linalg.norm(data.cvel[cube]) < 1e-2  # at rest
     assert data.xpos[palm, 2] < data.xpos[cube, 2] < data.xpos[palm, 2] + 0.05 + CUBE_SIZE  # on top of the palm
-    assert any(model.geom_bodyid[c.geom1] == cube or model.geom_bodyid[c.geom2] == cube for c in data.contact[: data.ncon])
+    assert any(model.geom_bodyid[c.geom1] == cube or model.geom_bodyid[c.geom2] == cube
+               for c in data.contact[: data.ncon])
 
 
 def test_cube_friction_wins_contacts():

@@ -253,8 +253,9 @@ def test_grasp_cache_validity(small_grasps, hand_id, physics):
             env.sim.state[0, env.cube_pos_index] = row[hand.dof : hand.dof + 3]
             env.sim.state[0, env.cube_quat_index] = row[hand.dof + 3 :]
             data = env.sim.forward(0)
-            touching = {model.geom_bodyid[c.geom1] for c in data.contact[: data.ncon] if model.geom_bodyid[c.geom2] == cube}
-            touching |= {model.geom_bodyid[c.geom2] for c in data.contact[: data.ncon] if model.geom_bodyid[c.geom1] == cube}
+            contacts = data.contact[: data.ncon]
+            touching = {model.geom_bodyid[c.geom1] for c in contacts if model.geom_bodyid[c.geom2] == cube}
+            touching |= {model.geom_bodyid[c.geom2] for c in contacts if model.geom_bodyid[c.geom1] == cube}
             assert len(touching & fingertips) >= 2
             assert data.xpos[cube, 2] > env.palm_pos[2]
     env.close()

@@ -74,6 +74,7 @@ def tiny_table(demos, tmp_path_factory):
     return config, table1(config, progress=False)
 
 
+@pytest.mark.slow
 def test_table1_trains_each_row_and_scores_every_category(tiny_table):
     config, table = tiny_table
     assert table["splits"]["train"] == ["001", "009"]  # the dataset's hands, both with a shipped expert
@@ -107,6 +108,7 @@ def _run(config, row, seed=0):
     return run_folder(Path(config.out), row, seed)
 
 
+@pytest.mark.slow
 def test_table1_skips_finished_pieces_and_resumes_an_interrupted_run(tiny_table):
     from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, table1
 
@@ -143,6 +145,7 @@ def test_table1_skips_finished_pieces_and_resumes_an_interrupted_run(tiny_table)
         table1(other, progress=False)
 
 
+@pytest.mark.slow
 def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table):
     from lerobot_get.eval.table1 import ExperimentConfig, dataset_size
 
@@ -161,3 +164,22 @@ def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table)
     assert [(p["hands"], p["train_hands"]) for p in result["points"]] == [(1, ["001"]), (2, ["001", "009"])]
     assert all(math.isfinite(p[c]) for p in result["points"] for c in ("new_graph", "new_geo", "new_graph_geo"))
     assert (get.parent.parent / "dataset_size.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_get, tmp_path, capsys):
+    from conftest import prime_grasps
+
+    prime_grasps("004", "590", "580")
+    out = tmp_path / "zero_shot"
+    assert main(["experiment", "zero-shot", "--policy", f"GET={trained_get}", "--hands-per-category", "1",
+                 "--envs", "2", "--eval-steps", "8", "--threads", "1", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("| | Training | New Graph | New Geo | New Graph & Geo |")
+    table = json.loads((out / "zero_shot.json").read_text())
+    assert table["scored"] == {"train": ["001"], "new_graph": ["004"], "new_geo": ["590"], "new_graph_geo": ["580"]}
+    assert set(table["rows"]["GET"]) == {"train", "new_graph", "new_geo", "new_graph_geo"}
+    assert sorted(table["per_hand"]["RL experts"]["0"]) == ["001", "004"]
+    assert (out / "zero_shot.png").stat().st_size > 10_000
+    assert main(["experiment", "zero-shot", "--policy", "GET", "--out", str(out)]) == 2
+    assert "expected NAME=CHECKPOINT" in capsys.readouterr().err

@@ -33,7 +33,8 @@ def test_yaml_hand_equals_the_getzero_variant(tmp_path, user_home):
 
 
 def test_yaml_extensions_and_cli(tmp_path, user_home, capsys):
-    path = write(tmp_path, "h.yaml", "name: long_index\nremoved_joints: [3]\nextended_links: [mcp_joint, thumb_dip_long]\n")
+    path = write(tmp_path, "h.yaml",
+                 "name: long_index\nremoved_joints: [3]\nextended_links: [mcp_joint, thumb_dip_long]\n")
     assert main(["hand", "add", str(path)]) == 0
     assert "added hand 'long_index'" in capsys.readouterr().out
     hand = get_hand("long_index")

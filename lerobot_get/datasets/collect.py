@@ -146,7 +146,8 @@ def _check_settings(out: Path, settings: dict) -> None:
         before = json.loads(path.read_text())
         if before != settings:
             changed = sorted(k for k in settings.keys() | before.keys() if before.get(k) != settings.get(k))
-            raise DemoError(f"{path}: an interrupted collection into {out} used other settings ({', '.join(changed)} differ); "
+            raise DemoError(f"{path}: an interrupted collection into {out} used other settings "
+                            f"({', '.join(changed)} differ); "
                             f"re-run it with the same ones or delete {parts_dir(out)}")
     else:
         path.parent.mkdir(parents=True, exist_ok=True)
@@ -211,7 +212,8 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
                 task.close()
         seconds, yaw, drops = stats.pop("env_seconds"), stats.pop("yaw"), stats.pop("drops")
         if seconds:  # demo quality of the rounds simulated now
-            stats.update(deg_per_s=round(math.degrees(yaw / seconds), 2), drops_per_min=round(drops / (seconds / 60), 3))
+            stats.update(deg_per_s=round(math.degrees(yaw / seconds), 2),
+                         drops_per_min=round(drops / (seconds / 60), 3))
         summary["hands"][hand.id] = stats
     bar.close()
     roots = [part_dir(out, h, r) for h in hands for r in range(config.rounds())]
@@ -221,9 +223,10 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     shutil.rmtree(parts_dir(out))
     data_bytes = sum(p.stat().st_size for p in (out / "data").rglob("*.parquet"))
     frames = sum(e["length"] for e in info["episodes"])
+    write_rate = round(summary["frames_written"] / summary["write_s"]) if summary["write_s"] else None
     summary.update(root=str(out), repo_id=repo_id, episodes=len(info["episodes"]), frames=frames,
                    hours=round(frames / FPS / 3600, 3), data_bytes_per_frame=round(data_bytes / frames, 2),
-                   frames_per_s_written=round(summary["frames_written"] / summary["write_s"]) if summary["write_s"] else None)
+                   frames_per_s_written=write_rate)
     for k in ("sim_s", "write_s", "merge_s"):
         summary[k] = round(summary[k], 2)
     return summary

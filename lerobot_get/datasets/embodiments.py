@@ -28,6 +28,7 @@ from lerobot_get.hands.files import write_atomic
 from lerobot_get.hands.urdf import urdf_text
 
 EMBODIMENTS_FILE = "meta/embodiments.json"
+TASKS_FILE = "meta/tasks.parquet"
 FORMAT = 1
 
 
@@ -56,14 +57,16 @@ class DemoEmbodiments:
 
     def to_json(self) -> dict:
         return {"format": FORMAT,
-                "hands": {i: {"code": hand_code(i), "spec": h.to_dict(), "urdf": self.urdf[i]} for i, h in self.hands.items()},
+                "hands": {i: {"code": hand_code(i), "spec": h.to_dict(), "urdf": self.urdf[i]}
+                          for i, h in self.hands.items()},
                 "episodes": self.episodes}
 
     def __add__(self, other: DemoEmbodiments) -> DemoEmbodiments:
         for i, hand in other.hands.items():
             if i in self.hands and self.hands[i].to_dict() != hand.to_dict():
                 raise DemoError(f"hand {i!r} is described differently in the datasets being combined")
-        return DemoEmbodiments({**self.hands, **other.hands}, {**self.urdf, **other.urdf}, self.episodes + other.episodes)
+        return DemoEmbodiments({**self.hands, **other.hands}, {**self.urdf, **other.urdf},
+                               self.episodes + other.episodes)
 
 
 def write_embodiments(root: str | Path, embodiments: DemoEmbodiments) -> Path:
@@ -74,13 +77,15 @@ def read_embodiments(root: str | Path) -> DemoEmbodiments:
     """The hands of a demo dataset at ``root`` (a local folder, e.g. a Hub snapshot), checked."""
     path = Path(root) / EMBODIMENTS_FILE
     if not path.exists():
-        raise DemoError(f"{path} is missing: {root} is not a lerobot_get demo dataset (made by `lerobot-get demos collect`)")
+        raise DemoError(f"{path} is missing: {root} is not a lerobot_get demo dataset "
+                        "(made by `lerobot-get demos collect`)")
     try:
         data = json.loads(path.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise DemoError(f"{path} is not valid JSON: {e}") from None
     if not isinstance(data, dict) or data.get("format") != FORMAT:
-        raise DemoError(f"{path} has format {data.get('format') if isinstance(data, dict) else None!r}, expected {FORMAT}")
+        found = data.get("format") if isinstance(data, dict) else None
+        raise DemoError(f"{path} has format {found!r}, expected {FORMAT}")
     if not isinstance(data.get("hands"), dict) or not isinstance(data.get("episodes"), list):
         raise DemoError(f"{path} needs a 'hands' object and an 'episodes' list")
     hands, urdf = {}, {}
@@ -110,18 +115,32 @@ def _read_parquet(path: Path, columns: list[str] | None = None) -> pa.Table:
     try:
         return pq.read_table(path, columns=columns)
     except (pa.ArrowInvalid, OSError) as e:
-        raise DemoError(f"{path} is not a readable parquet file (truncated or corrupt?): {str(e).splitlines()[0]}") from None
+        raise DemoError(f"{path} is not a readable parquet file (truncated or corrupt?): "
+                        f"{str(e).splitlines()[0]}") from None
+
+
+def _task_indices(root: Path) -> np.ndarray:
+    """The task indices ``meta/tasks.parquet`` lists (every frame's ``task_index`` must be one)."""
+    path = root / TASKS_FILE
+    if not path.exists():
+        raise DemoError(f"{path} is missing: {root} is not a complete LeRobot dataset")
+    table = _read_parquet(path)
+    if "task_index" not in table.column_names or table.num_rows == 0:
+        raise DemoError(f"{path} lists no tasks (needs a task_index column and a row per task, "
+                        f"has columns {table.column_names} and {table.num_rows} rows)")
+    return table["task_index"].to_numpy()
 
 
 def check_dataset(root: str | Path) -> tuple[DemoEmbodiments, list[int]]:
     """Check a demo dataset without loading it: schema, embodiments, every parquet file readable,
-    each episode's frames recorded on the hand the metadata names. Returns the embodiments and the
-    length of each episode."""
+    each episode's frames recorded on the hand the metadata names and on a task meta/tasks.parquet
+    lists. Returns the embodiments and the length of each episode."""
     root = Path(root)
     info = _info(root)
     problems = schema_problems(info.get("features", {}))
     if problems:
-        raise DemoError(f"{root / 'meta' / 'info.json'}: features do not match the lerobot_get demo schema: {'; '.join(problems)}")
+        raise DemoError(f"{root / 'meta' / 'info.json'}: features do not match the lerobot_get demo schema: "
+                        f"{'; '.join(problems)}")
     embodiments = read_embodiments(root)
     total = info.get("total_episodes")
     if total != len(embodiments.episodes):
@@ -132,10 +151,15 @@ def check_dataset(root: str | Path) -> tuple[DemoEmbodiments, list[int]]:
     for path in episode_files:
         table = _read_parquet(path, ["episode_index", "length"])
         lengths[table["episode_index"].to_numpy()] = table["length"].to_numpy()
+    tasks = _task_indices(root)
     codes = embodiments.codes()
     expected = np.array([hand_code(h) for h in embodiments.episodes] + [-1])  # -1: an episode not in the metadata
     for path in sorted((root / "data").glob("*/*.parquet")):
-        table = _read_parquet(path, ["episode_index", "observation.hand_index"])
+        table = _read_parquet(path, ["episode_index", "observation.hand_index", "task_index"])
+        unknown_tasks = np.setdiff1d(table["task_index"].to_numpy(), tasks)
+        if len(unknown_tasks):
+            raise DemoError(f"{path}: frames have task_index {unknown_tasks.tolist()}, "
+                            f"which {TASKS_FILE} does not list")
         episode = np.minimum(table["episode_index"].to_numpy(), total)
         code = table["observation.hand_index"].to_numpy().astype(np.int64)
         wrong = np.flatnonzero(code != expected[episode])

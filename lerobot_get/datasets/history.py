@@ -85,7 +85,8 @@ class HistoryWindows:
         """(B, H) table rows of the windows ending at absolute frame indices ``index`` (B,)."""
         index = index.reshape(-1).long().cpu()
         if index.numel() and (int(index.max()) >= len(self.row_of) or bool((self.row_of[index] < 0).any())):
-            raise DemoError(f"frame index {int(index.max())} is not in the dataset these history windows were read from")
+            raise DemoError(f"frame index {int(index.max())} is not in the dataset "
+                            "these history windows were read from")
         row = self.row_of[index]
         start, end = self.episode_start[row], self.episode_end[row]
         wanted = index[:, None] + torch.arange(1 - history, 1)[None]

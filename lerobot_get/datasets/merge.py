@@ -40,7 +40,8 @@ def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = 
             embodiments = part if embodiments is None else embodiments + part
         except DemoError as e:
             raise DemoError(f"{root}: {e}") from None
-    aggregate_datasets([f"local/{i}" for i in range(len(roots))], repo_id or f"local/{out.name}", roots=roots, aggr_root=out)
+    aggregate_datasets([f"local/{i}" for i in range(len(roots))], repo_id or f"local/{out.name}",
+                       roots=roots, aggr_root=out)
     write_embodiments(out, embodiments)
     embodiments, lengths = check_dataset(out)
     write_card(out, embodiments, lengths, repo_id)
@@ -50,9 +51,10 @@ def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = 
 def card_description(embodiments: DemoEmbodiments, lengths: list[int]) -> str:
     """What the dataset card says about the hands, task, rate and features."""
     counts = lengths_by_hand(summarize(embodiments, lengths))
-    rows = "\n".join(f"| {h} | {embodiments.hands[h].dof} | {len(n)} | {sum(n) / FPS / 3600:.2f} |" for h, n in counts.items())
-    features = "\n".join(f"| `{k}` | {f['shape'][0]} | {', '.join(f['names'][:3])}{', ...' if len(f['names']) > 3 else ''} |"
-                         for k, f in FEATURES.items())
+    rows = "\n".join(f"| {h} | {embodiments.hands[h].dof} | {len(n)} | {sum(n) / FPS / 3600:.2f} |"
+                     for h, n in counts.items())
+    features = "\n".join(f"| `{k}` | {f['shape'][0]} | {', '.join(f['names'][:3])}"
+                         f"{', ...' if len(f['names']) > 3 else ''} |" for k, f in FEATURES.items())
     return f"""Expert demonstrations of in-hand cube rotation on LEAP hand variants, made with
 `lerobot_get` (GET-Zero, Patel & Song) in a MuJoCo simulator: each hand's PPO
 expert rotates a 7.5 cm cube counter-clockwise about the vertical axis, {FPS} Hz, domain
@@ -83,7 +85,8 @@ def write_card(root: str | Path, embodiments: DemoEmbodiments, lengths: list[int
 
     root = Path(root)
     meta = LeRobotDatasetMetadata(repo_id or f"local/{root.name}", root=root)
-    card = create_lerobot_dataset_card(tags=CARD_TAGS, dataset_info=meta.info, **card_kwargs(embodiments, lengths), repo_id=repo_id)
+    card = create_lerobot_dataset_card(tags=CARD_TAGS, dataset_info=meta.info, **card_kwargs(embodiments, lengths),
+                                       repo_id=repo_id)
     path = root / "README.md"
     card.save(path)
     return path

@@ -45,7 +45,8 @@ def _inputs(bank: HandBank, codes: torch.Tensor, rng: torch.Generator, given: to
 
 def _model_step(model: GETModel, x, rows, amp: bool = False):
     with torch.autocast("cpu", dtype=torch.bfloat16, enabled=amp):  # the heads, hence fk, stay fp32
-        return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"], rows["dfs_position"])[1]
+        return model(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"],
+                     rows["dfs_position"])[1]
 
 
 def joint_error_mm(model: GETModel, bank: HandBank, hand_id: str, samples: int = 2000, seed: int = 0,
@@ -64,7 +65,8 @@ def joint_error_mm(model: GETModel, bank: HandBank, hand_id: str, samples: int =
 def _demo_states(root: Path, train: set[str]) -> tuple[torch.Tensor, torch.Tensor] | None:
     import pyarrow.parquet as pq
 
-    table = pq.read_table(sorted((root / "data").glob("*/*.parquet")), columns=["observation.state", "observation.hand_index"])
+    table = pq.read_table(sorted((root / "data").glob("*/*.parquet")),
+                          columns=["observation.state", "observation.hand_index"])
     codes = torch.tensor(table["observation.hand_index"].to_numpy(), dtype=torch.float32)
     keep = torch.from_numpy(np.isin(codes.numpy().astype(np.int64), [hand_code(h) for h in train]))
     if not keep.any():
@@ -91,7 +93,8 @@ def train_fk(model_name: str, seed: int, minutes: float, preset: str = "small", 
     optimizer = torch.optim.Adam(model.parameters(), lr=lr, betas=config.optimizer_betas)
     budget = minutes * 60
     start, steps = time.perf_counter(), 0
-    bar = tqdm(desc=f"fk-only {model_name} seed {seed}", total=round(budget), unit="s", disable=None if progress else True, leave=False)
+    bar = tqdm(desc=f"fk-only {model_name} seed {seed}", total=round(budget), unit="s",
+               disable=None if progress else True, leave=False)
     model.train()
     while (elapsed := time.perf_counter() - start) < budget:
         fraction = elapsed / budget

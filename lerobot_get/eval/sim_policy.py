@@ -1,4 +1,5 @@
-"""The policies ``lerobot-get eval`` scores: a LeRobot checkpoint (GET) in the batched simulator, an expert, a baseline."""
+"""The policies ``lerobot-get eval`` scores: a LeRobot checkpoint (GET) in the batched simulator, an expert,
+a baseline."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ import torch
 
 from lerobot_get.hands import HandError
 from lerobot_get.policies.get.processor_get import schema_frame
-from lerobot_get.sim.gym_env import slot_index
 from lerobot_get.sim.evaluate import BASELINES
+from lerobot_get.sim.gym_env import slot_index
 from lerobot_get.sim.task import CubeRotation
 
 
@@ -57,5 +58,6 @@ def policy_factory(spec: str):
     try:
         path = resolve_expert(spec)
     except HandError as e:
-        raise HandError(f"unknown --policy {spec!r}: {e} (use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
+        raise HandError(f"unknown --policy {spec!r}: {e} "
+                        f"(use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
     return lambda env: ExpertPolicy.load(path, env.num_envs, env.hand)

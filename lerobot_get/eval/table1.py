@@ -30,20 +30,23 @@ from tqdm import tqdm
 
 from lerobot_get.datasets.embodiments import check_dataset
 from lerobot_get.experts.policy import list_experts
-from lerobot_get.hands import HandError, SPLITS, get_hand, split_set, split_set_names
+from lerobot_get.hands import SPLITS, HandError, get_hand, split_set, split_set_names
 from lerobot_get.hands.files import write_atomic
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
 
 DEFAULT_ROWS = ("GET", "ET", "ET+DFS")
 EXPERTS_ROW = "RL experts"
-CATEGORY_NAMES = {"train": "Training", "new_graph": "New Graph", "new_geo": "New Geo", "new_graph_geo": "New Graph & Geo"}
+CATEGORY_NAMES = {"train": "Training", "new_graph": "New Graph", "new_geo": "New Geo",
+                  "new_graph_geo": "New Graph & Geo"}
 ZERO_SHOT = ("new_graph", "new_geo", "new_graph_geo")
 # GET-Zero Table 1 (deg/s, mean over 5 seeds), for the reader's comparison only.
-PAPER = {"RL experts": {"train": 16.50}, "ET": dict(zip(SPLITS, (14.82, 8.68, 12.92, 8.12))),
-         "ET+DFS": dict(zip(SPLITS, (15.03, 6.45, 14.37, 6.27))), "ET+SL": dict(zip(SPLITS, (14.68, 8.19, 12.71, 7.60))),
-         "ET+PE+SE": dict(zip(SPLITS, (16.03, 9.65, 15.30, 9.05))), "ET+PE+SL": dict(zip(SPLITS, (16.10, 9.56, 15.59, 8.81))),
-         "ET+SE+SL": dict(zip(SPLITS, (16.24, 10.04, 15.74, 9.75))), "GET": dict(zip(SPLITS, (16.32, 10.07, 15.80, 9.75)))}
+PAPER = {"RL experts": {"train": 16.50},
+         **{row: dict(zip(SPLITS, scores)) for row, scores in {
+             "ET": (14.82, 8.68, 12.92, 8.12), "ET+DFS": (15.03, 6.45, 14.37, 6.27),
+             "ET+SL": (14.68, 8.19, 12.71, 7.60), "ET+PE+SE": (16.03, 9.65, 15.30, 9.05),
+             "ET+PE+SL": (16.10, 9.56, 15.59, 8.81), "ET+SE+SL": (16.24, 10.04, 15.74, 9.75),
+             "GET": (16.32, 10.07, 15.80, 9.75)}.items()}}
 # Fig. 5's nested training sets: GET-Zero's shuffled order (DatasetSize*.yaml) where it names our train
 # hands, the rest by id; one hand is 001, as in GET-Zero's DatasetSize1.
 PAPER_SIZE_ORDER = ("127", "009", "121", "023", "131", "154", "002", "169", "103", "123")
@@ -137,7 +140,8 @@ def run_folder(out: Path, row: str, seed: int, hands: int | None = None) -> Path
     return out / row.replace("+", "_") / name
 
 
-def train_args(config: ExperimentConfig, row: str, seed: int, output_dir: Path, episodes: list[int] | None) -> list[str]:
+def train_args(config: ExperimentConfig, row: str, seed: int, output_dir: Path,
+               episodes: list[int] | None) -> list[str]:
     """``lerobot-train`` arguments for one row and seed (the row's ablation flags on the GET policy)."""
     root = Path(config.dataset)
     args = ["--policy.type=get", f"--policy.preset={config.preset}", f"--policy.optimizer_lr={config.lr}",
@@ -196,22 +200,23 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
     return final
 
 
-def evaluate_hands(spec: str, hands: list[str], path: Path, config: ExperimentConfig, bar: tqdm | None = None) -> dict:
-    """Score ``spec`` (``get:CHECKPOINT`` or ``expert:ID`` per hand when it ends in ':') on each hand,
-    keeping each hand's result in ``path`` as it finishes."""
+def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, threads: int = 2,
+                   bar: tqdm | None = None) -> dict:
+    """Score ``spec`` (``get:CHECKPOINT``, or ``expert:`` for each hand's own expert) on each hand with
+    ``protocol`` (``ExperimentConfig.protocol()``), keeping each hand's result in ``path`` as it finishes."""
     from lerobot_get.eval.sim_policy import policy_factory
     from lerobot_get.sim.evaluate import evaluate
 
-    saved = _read_json(path) or {"protocol": config.protocol(), "hands": {}}
-    if saved["protocol"] != config.protocol():
+    saved = _read_json(path) or {"protocol": protocol, "hands": {}}
+    if saved["protocol"] != protocol:
         raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
     path.parent.mkdir(parents=True, exist_ok=True)
     for hand_id in hands:
         if hand_id not in saved["hands"]:
-            factory = policy_factory(spec + hand_id if spec.endswith(":") else spec)
+            factory = policy_factory(spec + hand_id if spec == "expert:" else spec)
             start = time.perf_counter()
-            result = evaluate(get_hand(hand_id), factory, envs=config.envs, steps=config.eval_steps, seed=0,
-                              threads=config.threads, progress=False)
+            result = evaluate(get_hand(hand_id), factory, envs=protocol["envs"], steps=protocol["steps"],
+                              seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
             saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1)}
             write_atomic(path, json.dumps(saved, indent=1))
         if bar is not None:
@@ -257,23 +262,65 @@ def table1(config: ExperimentConfig, progress: bool = True) -> dict:
                disable=None if progress else True)
     per_run: dict[str, dict[int, dict]] = {}
     if expert_hands:
-        per_run[EXPERTS_ROW] = {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json", config, bar)}
+        per_run[EXPERTS_ROW] = {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json",
+                                                  config.protocol(), config.threads, bar)}
     for row, seed in pairs:
         folder = run_folder(out, row, seed)
         bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
         checkpoint = train_run(config, row, seed, folder, split["train"], None)
         bar.set_postfix_str(f"scoring {row} seed {seed}")
-        per_run.setdefault(row, {})[seed] = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config, bar)
+        per_run.setdefault(row, {})[seed] = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json",
+                                                           config.protocol(), config.threads, bar)
     bar.close()
-    table = {"config": asdict(config), "splits": split, "scored": shown, "protocol": config.protocol(),
-             "train_s": {row: {seed: _read_json(run_folder(out, row, seed) / "run.json")["train_s"]
-                               for seed in range(config.seeds)} for row in config.rows},
+    table = _write_table(out, "table1", per_run, split, shown, config.protocol(), asdict(config), config.split_set)
+    table["train_s"] = {row: {seed: _read_json(run_folder(out, row, seed) / "run.json")["train_s"]
+                              for seed in range(config.seeds)} for row in config.rows}
+    write_atomic(out / "table1.json", json.dumps(table, indent=1))
+    return table
+
+
+def _write_table(out: Path, name: str, per_run: dict, split: dict, shown: dict, protocol: dict, config: dict,
+                 split_set_name: str) -> dict:
+    table = {"config": config, "split_set": split_set_name, "splits": split, "scored": shown, "protocol": protocol,
              "rows": {row: _row_summary(runs, shown) for row, runs in per_run.items()},
              "per_hand": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
-    write_atomic(out / "table1.json", json.dumps(table, indent=1))
-    write_atomic(out / "table1.md", table_markdown(table))
-    plot_table1(table, out / "table1.png")
+    write_atomic(out / f"{name}.json", json.dumps(table, indent=1))
+    write_atomic(out / f"{name}.md", table_markdown(table))
+    plot_table1(table, out / f"{name}.png")
     return table
+
+
+def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "cpu_scale",
+              hands_per_category: int | None = 2, envs: int = 32, eval_steps: int = 400, threads: int = 2,
+              progress: bool = True) -> dict:
+    """Trained checkpoints (name -> ``pretrained_model`` folder) and the shipped experts, scored like
+    Table 1 on the first ``hands_per_category`` hands of each category; zero_shot.{json,md,png} in ``out``.
+
+    Args:
+        policies: row name (e.g. GET, ET) -> checkpoint folder; the names GET, ET and ET+DFS get the ratio line.
+        hands_per_category: None for every hand.
+        envs, eval_steps: the protocol per hand (control steps at 20 Hz)."""
+    config = ExperimentConfig(dataset="", out=str(out), split_set=split_set_name, envs=envs, eval_steps=eval_steps,
+                              threads=threads, hands_per_category=hands_per_category)
+    out = Path(out)
+    for name, path in policies.items():
+        if not (Path(path) / "config.json").exists():
+            raise ExperimentError(f"policy {name}: {path} is not a LeRobot checkpoint folder (no config.json)")
+    split = split_set(split_set_name, [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["passes"]])
+    shown = scored(config, split)
+    hands = [h for category in SPLITS for h in shown[category]]
+    expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
+    bar = tqdm(total=len(policies) * len(hands) + len(expert_hands), desc="zero-shot hands scored", unit="hand",
+               disable=None if progress else True)
+    per_run = {EXPERTS_ROW: {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json",
+                                               config.protocol(), threads, bar)}}
+    for name, path in policies.items():
+        bar.set_postfix_str(name)
+        per_run[name] = {0: evaluate_hands(f"get:{path}", hands, out / name.replace("+", "_") / "eval.json",
+                                           config.protocol(), threads, bar)}
+    bar.close()
+    settings = {"policies": {k: str(v) for k, v in policies.items()}, "hands_per_category": hands_per_category}
+    return _write_table(out, "zero_shot", per_run, split, shown, config.protocol(), settings, split_set_name)
 
 
 def _cell(entry: dict | None) -> str:
@@ -327,7 +374,7 @@ def plot_table1(table: dict, path: Path) -> Path:
     ax.set_xticks(x, [CATEGORY_NAMES[c] for c in SPLITS])
     ax.set_ylabel("cube rotation (deg/s)")
     seeds = max((e["seeds"] for s in rows.values() for e in s.values()), default=0)
-    ax.set_title(f"Table 1 at CPU scale ({table['config']['split_set']}, {seeds} seed(s))")
+    ax.set_title(f"deg/s by category ({table['split_set']} split set, {seeds} seed(s))")
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize=8, ncols=min(len(rows), 4))
     fig.tight_layout()
@@ -348,7 +395,8 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
         raise ExperimentError(f"sizes {too_many or '(none)'}: the split set has {len(order)} train hands")
     hands = [h for c in ZERO_SHOT for h in shown[c]]
     jobs = [(n, row, seed) for n in config.sizes for seed in range(config.seeds) for row in config.rows]
-    bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand", disable=None if progress else True)
+    bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand",
+               disable=None if progress else True)
     points = []
     for n, row, seed in jobs:
         train = order[:n]
@@ -356,7 +404,8 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
         bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
         episodes = None if n == len(order) else _episodes_of(Path(config.dataset), train)
         checkpoint = train_run(config, row, seed, folder, split["train"] if n == len(order) else train, episodes)
-        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config, bar)
+        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
+                                config.threads, bar)
         points.append({"hands": n, "train_hands": train, "row": row, "seed": seed,
                        **{c: round(_category_scores(scores, shown[c])[0], 3) for c in ZERO_SHOT}})
     bar.close()
@@ -376,8 +425,8 @@ def plot_dataset_size(result: dict, path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for row in dict.fromkeys(p["row"] for p in result["points"]):
         sizes = sorted({p["hands"] for p in result["points"] if p["row"] == row})
-        per_seed = [[np.mean([p[c] for c in ZERO_SHOT]) for p in result["points"] if p["row"] == row and p["hands"] == n]
-                    for n in sizes]
+        per_seed = [[np.mean([p[c] for c in ZERO_SHOT]) for p in result["points"]
+                     if p["row"] == row and p["hands"] == n] for n in sizes]
         ax.errorbar(sizes, [np.mean(v) for v in per_seed], yerr=[np.std(v) for v in per_seed], marker="o", capsize=3,
                     label=row)
     ax.set_xlabel("train hands")

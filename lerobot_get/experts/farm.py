@@ -105,7 +105,8 @@ def _read_summaries(path: Path) -> dict[str, dict]:
     try:
         return {s["hand"]: s for s in json.loads(path.read_text())}
     except (ValueError, TypeError, KeyError):
-        raise HandError(f"{path} is not a farm summary (a JSON list of per-hand entries); move it away to start a new one") from None
+        raise HandError(f"{path} is not a farm summary (a JSON list of per-hand entries); "
+                        "move it away to start a new one") from None
 
 
 def _replace_folder(target: Path, policy: Path, manifest: dict) -> None:

@@ -172,7 +172,8 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
     out = Path(out)
     checkpoint = out / "checkpoint.pt"
     if not resume and (checkpoint.exists() or (out / "manifest.json").exists()):
-        raise FileExistsError(f"{out} already holds a training run; pass --resume to continue it or choose another --out")
+        raise FileExistsError(f"{out} already holds a training run; "
+                              "pass --resume to continue it or choose another --out")
     if resume and not checkpoint.exists():
         raise FileNotFoundError(f"{out} has no checkpoint.pt to resume from")
     out.mkdir(parents=True, exist_ok=True)
@@ -255,7 +256,8 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
             if stop_requests:
                 save_checkpoint()
                 raise TrainingPaused(f"expert {hand.id} seed {seed} paused after iteration {done} "
-                                     f"(checkpoint {checkpoint}): `expert train --resume` or the same farm command continues it")
+                                     f"(checkpoint {checkpoint}): `expert train --resume` "
+                                     "or the same farm command continues it")
 
         runner.hook = hook
         try:

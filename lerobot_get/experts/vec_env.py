@@ -38,7 +38,8 @@ class RotationVecEnv(VecEnv):
 
     def _observations(self, obs: np.ndarray) -> TensorDict:
         return TensorDict(
-            {"policy": torch.from_numpy(obs).float(), "critic": torch.from_numpy(self.task.critic_observation()).float()},
+            {"policy": torch.from_numpy(obs).float(),
+             "critic": torch.from_numpy(self.task.critic_observation()).float()},
             batch_size=[self.num_envs],
         )
 
@@ -56,7 +57,8 @@ class RotationVecEnv(VecEnv):
                 **{f"Env/reward_{k}": float(v.mean()) for k, v in info["terms"].items()},
             },
         }
-        return self._observations(obs), torch.from_numpy(reward).float(), torch.from_numpy(terminated | truncated).long(), extras
+        dones = torch.from_numpy(terminated | truncated).long()
+        return self._observations(obs), torch.from_numpy(reward).float(), dones, extras
 
     def take_yaw_rate(self) -> float:
         """Mean training yaw rate (deg/s) since the last call."""

@@ -1,75 +1,23 @@
-"""GET-Zero's 633 LEAP hand ids, built by rule from the base description, plus user-added hands."""
+"""GET-Zero's 633 LEAP hand ids, built by rule from the base description, and their splits."""
 
 from __future__ import annotations
 
 import functools
 import itertools
-import zlib
 from collections.abc import Iterable
 
-import numpy as np
 import yaml
 
+from lerobot_get.hands.assembly import assemble
+from lerobot_get.hands.base import LONG, base_hand
 from lerobot_get.hands.errors import HandError
-from lerobot_get.hands.spec import LONG, Hand, Joint, Link, base_hand
-from lerobot_get.hands.validate import hand_from_parts
+from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import HAND_CONFIGS
 
 MAIN_FINGERS = ("index", "middle", "ring")
 SPLITS = ("train", "new_graph", "new_geo", "new_graph_geo")
 N_GRAPH_VARIANTS = 236
 LAST_ID = 633
-USER_CODE_BASE = 1000  # user hands travel as 1000 + a hash of their name: never a GET-Zero id
-
-
-def assemble(hand_id: str, chains: dict[str, list[str]], extended: set[str], description: str = "") -> Hand:
-    """Build a hand from the link kinds each finger keeps and the (suffixed) names of extended links.
-
-    A joint leaving link P is the original joint whose parent is P: it keeps that joint's origin
-    xyz (a joint frame is tied to its parent link) and limits; a parent/child pair the full hand
-    does not have gets GET-Zero's bridge rpy (and, for the thumb, motor 15's name).
-    """
-    base = base_hand()
-    joints: list[Joint] = []
-    links = [Link(base.base_link, base.base_link)]
-    unused = set(extended)
-    for finger in base.fingers:
-        finger_joints, finger_links = finger_chain(finger, chains.get(finger, []), extended)
-        joints += finger_joints
-        links += finger_links
-        unused -= {link.name.removesuffix(LONG) for link in finger_links}
-    if unused:
-        raise HandError(f"hand {hand_id!r}: extended link(s) {', '.join(sorted(l + LONG for l in unused))} not present in this hand")
-    return hand_from_parts(hand_id, joints, links, description)
-
-
-def finger_chain(finger: str, kinds: list[str], extended: set[str]) -> tuple[list[Joint], list[Link]]:
-    """Joints and links of one finger that keeps link ``kinds`` (proximal first) after the palm."""
-    base = base_hand()
-    cfg = base.fingers[finger]
-    originals = {base.joints[name]["parent"]: name for name in cfg.joints}
-    joints, links = [], []
-    parent_kind, parent_name, parent_long = base.base_link, base.base_link, False
-    for kind in kinds:
-        stem = kind + cfg.suffix
-        long = stem in extended
-        child_name = stem + (LONG if long else "")
-        original = base.joints[originals[parent_kind]]
-        pair = f"{parent_kind}/{kind}"
-        if original["child"] == kind:
-            name, rpy = originals[parent_kind], tuple(original["rpy"])
-        elif pair in base.bridge_rpy:
-            name, rpy = base.bridge_name.get(pair, originals[parent_kind]), base.bridge_rpy[pair]
-        else:
-            raise HandError(f"{finger} finger: links {parent_kind} -> {kind} cannot be joined (no LEAP part connects them)")
-        xyz = np.asarray(original["xyz"], dtype=float)
-        if parent_long:
-            xyz = xyz + base.extension_length * np.asarray(base.kinds[parent_kind].extension_direction)
-        joints.append(Joint(name, parent_name, child_name, tuple(float(v) for v in xyz), rpy,
-                            base.joint_axis, float(original["lower"]), float(original["upper"])))
-        links.append(Link(child_name, kind, long))
-        parent_kind, parent_name, parent_long = kind, child_name, long
-    return joints, links
 
 
 @functools.cache
@@ -189,27 +137,3 @@ def _family_hand(hand_id: str) -> Hand:
         return assemble(hand_id, _graph_variants()[0], set(_length_variants()[n - 237]), describe(hand_id))
     base_id, extended = _random_extensions()[hand_id]
     return assemble(hand_id, _graph_variants()[int(base_id) - 1], set(extended), describe(hand_id))
-
-
-def get_hand(hand_id: str | int) -> Hand:
-    """A GET-Zero hand by id ("1", "001", 1) or a user-added hand by name."""
-    key = str(hand_id).strip()
-    if key.isdigit():
-        if not 1 <= int(key) <= LAST_ID:
-            raise HandError(f"unknown hand id {key!r}: GET-Zero ids run from 001 to {LAST_ID}")
-        return _family_hand(f"{int(key):03d}")
-    from lerobot_get.hands import user
-
-    return user.load_user_hand(key)
-
-
-def hand_code(hand_id: str) -> int:
-    """The number a hand travels as in observations and datasets (``observation.hand_index``).
-
-    A GET-Zero hand is its id (``"139"`` -> 139); a user hand is 1000 + a stable hash of its name below
-    10^6, so the code is the same on every machine and exact in float32. A policy maps the code back
-    to a hand through the family or the hand descriptions a dataset carries.
-    """
-    if hand_id.isdigit():
-        return int(hand_id)
-    return USER_CODE_BASE + zlib.crc32(hand_id.encode()) % 1_000_000

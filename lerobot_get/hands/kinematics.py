@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.spec import Hand
+
+LIMIT_SLACK = 1e-6  # rad: an angle this close outside a limit (float32 rounding of the limit) still counts as in
 
 
 def rpy_matrix(rpy) -> np.ndarray:
@@ -32,11 +35,17 @@ def _axis_rotation(axis: np.ndarray, q: np.ndarray) -> np.ndarray:
 def joint_frames(hand: Hand, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (..., n, 3, 3) and positions (..., n, 3) of each joint's frame (= its child link frame).
 
-    ``q`` is (..., n) in the order of ``hand.joints``.
+    ``q`` is (..., n) in the order of ``hand.joints``, each angle within its joint's limits (else HandError).
     """
     q = np.asarray(q, dtype=float)
     if q.shape[-1] != hand.dof:
         raise ValueError(f"hand {hand.id} has {hand.dof} joints, got q with last dimension {q.shape[-1]}")
+    outside = (q < hand.lower - LIMIT_SLACK) | (q > hand.upper + LIMIT_SLACK)
+    if outside.any():
+        first = tuple(np.argwhere(outside)[0])
+        j = hand.joints[first[-1]]
+        raise HandError(f"hand {hand.id}: joint {j.name} angle {q[first]:g} rad is outside its limits "
+                        f"[{j.lower:.3f}, {j.upper:.3f}]")
     batch = q.shape[:-1]
     rot = np.empty(batch + (hand.dof, 3, 3))
     pos = np.empty(batch + (hand.dof, 3))

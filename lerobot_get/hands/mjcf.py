@@ -10,7 +10,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from lerobot_get.hands.spec import Hand, base_hand, link_geoms
+from lerobot_get.hands.base import base_hand
+from lerobot_get.hands.spec import Hand, link_geoms
 from lerobot_get.hands.urdf import link_rgba
 
 PALM_HEIGHT = 0.5  # m; the world is empty, the height only keeps the floor of a scene out of the way
@@ -64,7 +65,8 @@ def build_spec(hand: Hand) -> mujoco.MjSpec:
     # parent filter does not cover the palm: it is welded to the world.)
     palm_mounted = [j.child_link for j in hand.joints if j.parent_link == hand.base_link]
     for link in hand.links:
-        if link.name != hand.base_link and (link.kind not in ("fingertip", "thumb_fingertip") or link.name in palm_mounted):
+        is_tip = link.kind in ("fingertip", "thumb_fingertip")
+        if link.name != hand.base_link and (not is_tip or link.name in palm_mounted):
             spec.add_exclude(bodyname1=hand.base_link, bodyname2=link.name)
     for i, a in enumerate(palm_mounted):
         for b in palm_mounted[i + 1 :]:
@@ -75,14 +77,18 @@ def build_spec(hand: Hand) -> mujoco.MjSpec:
 def _add_link(body, link) -> None:
     """The link's inertia (explicit, from the base description) and its primitives."""
     kind = base_hand().kinds[link.kind]
-    body.mass, body.ipos, body.iquat, body.inertia = kind.mass, list(kind.com), list(kind.inertia_quat), list(kind.inertia_diag)
+    body.mass, body.ipos = kind.mass, list(kind.com)
+    body.iquat, body.inertia = list(kind.inertia_quat), list(kind.inertia_diag)
     body.explicitinertial = True
     for i, geom in enumerate(link_geoms(link)):
-        kwargs = dict(name=f"{link.name}_{i}", rgba=list(link_rgba(link, geom)), friction=[HAND_FRICTION, 0.005, 0.0001])
+        kwargs = dict(name=f"{link.name}_{i}", rgba=list(link_rgba(link, geom)),
+                      friction=[HAND_FRICTION, 0.005, 0.0001])
         if geom.type == "box":
-            body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(geom.size), pos=list(geom.pos), quat=list(geom.quat), **kwargs)
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=list(geom.size), pos=list(geom.pos),
+                          quat=list(geom.quat), **kwargs)
         else:
-            body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[geom.size[0], 0, 0], fromto=list(geom.fromto), **kwargs)
+            body.add_geom(type=mujoco.mjtGeom.mjGEOM_CAPSULE, size=[geom.size[0], 0, 0],
+                          fromto=list(geom.fromto), **kwargs)
 
 
 def _rpy_quat(rpy) -> np.ndarray:

@@ -15,7 +15,8 @@ from lerobot_get.hands.spec import Hand
 
 
 def render_hand(hand: Hand, q: np.ndarray | None = None, width: int = 640, height: int = 480) -> np.ndarray:
-    """RGB image (height, width, 3) of the hand at joint angles ``q`` (default: the zero, open pose), seen from above."""
+    """RGB image (height, width, 3) of the hand at joint angles ``q`` (default: the zero, open pose),
+    seen from above."""
     spec = build_spec(hand)
     spec.worldbody.add_light(pos=[0.0, -0.3, 1.2], dir=[0.0, 0.25, -1.0], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_light(pos=[0.3, 0.3, 1.0], dir=[-0.3, -0.3, -1.0], diffuse=[0.4, 0.4, 0.4])

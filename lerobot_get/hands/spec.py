@@ -1,19 +1,17 @@
-"""The data model of a hand (joints, links, geometry) and the base LEAP v1 description it is built from."""
+"""The data model of a hand (joints, links) and the checked builder every hand goes through.
+
+The base LEAP v1 description a hand refers to (link kinds, fingers, motor ids) is in :mod:`base`.
+"""
 
 from __future__ import annotations
 
-import functools
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
-import yaml
 
+from lerobot_get.hands.base import MOTOR_IDS, Geom, base_hand
 from lerobot_get.hands.errors import HandError
-from lerobot_get.paths import HAND_CONFIGS
-
-MOTOR_IDS = tuple(str(i) for i in range(16))
-LONG = "_long"
 
 
 @dataclass(frozen=True)
@@ -137,8 +135,6 @@ class Hand:
 
     @classmethod
     def from_dict(cls, data: dict, hand_id: str | None = None) -> Hand:
-        from lerobot_get.hands.validate import hand_from_parts
-
         try:
             joints = [
                 Joint(
@@ -169,134 +165,90 @@ def _vec(value, n: int, what: str) -> tuple[float, ...]:
     return out
 
 
-# ---------------------------------------------------------------------------------------------
-# The base description (hand_configs/leap_v1.yaml)
+def hand_from_parts(hand_id: str, joints: list[Joint], links: list[Link], description: str = "") -> Hand:
+    """Check a set of joints and links is a LEAP-derived hand (a tree on the palm, motor-id joints) and build it."""
+    base = base_hand()
+    if not joints:
+        raise HandError(f"hand {hand_id!r} has no joint at all")
+    _unique([j.name for j in joints], "joint")
+    _unique([link.name for link in links], "link")
+    link_names = {link.name for link in links}
+    if base.base_link not in link_names:
+        raise HandError(f"hand {hand_id!r} has no base link {base.base_link!r}")
+    for link in links:
+        kind, _, extended = base.kind_of_link(link.name)
+        if kind != link.kind or extended != link.extended:
+            raise HandError(f"link {link.name!r} is declared as kind {link.kind!r} (extended={link.extended}) "
+                            f"but its name says {kind!r} (extended={extended})")
+        if extended and kind not in base.extendable:
+            raise HandError(f"link {link.name!r}: {kind} cannot be extended (only {', '.join(base.extendable)})")
+
+    children: dict[str, list[Joint]] = {}
+    parent_of: dict[str, str] = {}
+    for j in joints:
+        if j.name not in MOTOR_IDS:
+            raise HandError(f"joint {j.name!r} is not a LEAP motor id (joints are named '0'..'15')")
+        for end in (j.parent_link, j.child_link):
+            if end not in link_names:
+                raise HandError(f"joint {j.name!r} refers to unknown link {end!r}")
+        if j.child_link == base.base_link:
+            raise HandError(f"joint {j.name!r} has the base link {base.base_link!r} as child")
+        if j.child_link in parent_of:
+            raise HandError(f"link {j.child_link!r} is the child of two joints "
+                            f"({parent_of[j.child_link]!r} and {j.name!r})")
+        if not j.lower < j.upper:
+            raise HandError(f"joint {j.name!r} has lower limit {j.lower} not below upper limit {j.upper}")
+        if not np.linalg.norm(j.axis) > 1e-9:
+            raise HandError(f"joint {j.name!r} has a zero axis")
+        finger = base.finger_of_joint(j.name)
+        _, link_finger, _ = base.kind_of_link(j.child_link)
+        if link_finger != finger:
+            raise HandError(f"joint {j.name!r} drives a {finger}-finger motor "
+                            f"but moves link {j.child_link!r} of the {link_finger} finger")
+        parent_of[j.child_link] = j.name
+        children.setdefault(j.parent_link, []).append(j)
+
+    # Walk the tree from the palm: it must reach every link once (no cycle, nothing dangling).
+    reached, stack = {base.base_link}, [base.base_link]
+    while stack:
+        for j in children.get(stack.pop(), []):
+            if j.child_link in reached:
+                raise HandError(f"joint {j.name!r} closes a cycle at link {j.child_link!r}")
+            reached.add(j.child_link)
+            stack.append(j.child_link)
+    unreached = sorted(link_names - reached)
+    if unreached:
+        raise HandError(f"hand {hand_id!r}: link(s) {', '.join(unreached)} not connected to {base.base_link} "
+                        "(a cycle or a gap in a finger)")
+
+    dfs = []
+    for finger in base.fingers:
+        link = base.base_link
+        while True:
+            nxt = [j for j in children.get(link, []) if base.finger_of_joint(j.name) == finger]
+            if not nxt:
+                break
+            if len(nxt) > 1:
+                raise HandError(f"link {link!r} branches into joints {', '.join(j.name for j in nxt)}: "
+                                "a finger must be a chain")
+            dfs.append(nxt[0].name)
+            link = nxt[0].child_link
+
+    axis_normalised = [
+        Joint(j.name, j.parent_link, j.child_link, j.origin_xyz, j.origin_rpy,
+              tuple(float(a) for a in np.asarray(j.axis) / np.linalg.norm(j.axis)), j.lower, j.upper)
+        for j in sorted(joints, key=lambda j: int(j.name))
+    ]
+    ordered_links = sorted(links, key=lambda link: (link.name != base.base_link, link.name))
+    return Hand(hand_id, tuple(axis_normalised), tuple(ordered_links), tuple(dfs), base.base_link, description)
 
 
-@dataclass(frozen=True)
-class Geom:
-    type: str  # box | capsule
-    size: tuple[float, ...]
-    pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    quat: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
-    fromto: tuple[float, ...] | None = None
-    distal: bool = False
-    tip: bool = False
-
-    def shifted(self, offset: np.ndarray) -> Geom:
-        fromto = None if self.fromto is None else tuple(np.asarray(self.fromto) + np.tile(offset, 2))
-        return Geom(self.type, self.size, tuple(np.asarray(self.pos) + offset), self.quat, fromto, self.distal, self.tip)
-
-
-@dataclass(frozen=True)
-class LinkKind:
-    name: str
-    mass: float
-    com: tuple[float, float, float]
-    inertia_quat: tuple[float, float, float, float]
-    inertia_diag: tuple[float, float, float]
-    rgba: tuple[float, float, float, float]
-    geoms: tuple[Geom, ...]
-    extension_direction: tuple[float, float, float] | None = None
-    spacer: Geom | None = None
-
-
-@dataclass(frozen=True)
-class FingerConfig:
-    name: str
-    chain: str
-    suffix: str
-    joints: tuple[str, ...]
-
-
-@dataclass(frozen=True)
-class BaseHand:
-    """The parsed base description; every variant is assembled from it."""
-
-    base_link: str
-    joint_axis: tuple[float, float, float]
-    joint_effort: float
-    joint_velocity: float
-    kinds: dict[str, LinkKind]
-    fingers: dict[str, FingerConfig]
-    joints: dict[str, dict]
-    chains: dict[str, list[list[str]]]
-    bridge_rpy: dict[str, tuple[float, float, float]]
-    bridge_name: dict[str, str]
-    extension_length: float
-    extendable: tuple[str, ...]
-    extended_rgba: tuple[float, ...]
-    tip_rgba: tuple[float, ...]
-    grasp_pose: dict[str, float]
-    side_joints: tuple[str, ...]
-
-    def finger_of_joint(self, name: str) -> str:
-        for f, cfg in self.fingers.items():
-            if name in cfg.joints:
-                return f
-        raise KeyError(name)
-
-    def kind_of_link(self, link_name: str) -> tuple[str, str | None, bool]:
-        """Split a link name into (kind, finger, extended): ``dip_2_long`` -> (dip, middle, True)."""
-        extended = link_name.endswith(LONG)
-        stem = link_name[: -len(LONG)] if extended else link_name
-        if stem == self.base_link:
-            return stem, None, extended
-        for f, cfg in self.fingers.items():
-            for kind in self.chains[cfg.chain][0]:
-                if stem == kind + cfg.suffix:
-                    return kind, f, extended
-        raise HandError(f"unknown link {link_name!r}: not a LEAP v1 link (e.g. mcp_joint, dip_2, thumb_fingertip, optionally with '_long')")
-
-
-def _geom(d: dict) -> Geom:
-    return Geom(
-        type=d["type"],
-        size=tuple(d["size"]),
-        pos=tuple(d.get("pos", (0.0, 0.0, 0.0))),
-        quat=tuple(d.get("quat", (1.0, 0.0, 0.0, 0.0))),
-        fromto=tuple(d["fromto"]) if "fromto" in d else None,
-        distal=bool(d.get("distal", False)),
-        tip=bool(d.get("tip", False)),
-    )
-
-
-@functools.cache
-def base_hand() -> BaseHand:
-    raw = yaml.safe_load((HAND_CONFIGS / "leap_v1.yaml").read_text())
-    kinds = {
-        name: LinkKind(
-            name=name,
-            mass=k["mass"],
-            com=tuple(k["com"]),
-            inertia_quat=tuple(k["inertia_quat"]),
-            inertia_diag=tuple(k["inertia_diag"]),
-            rgba=tuple(k["rgba"]),
-            geoms=tuple(_geom(g) for g in k["geoms"]),
-            extension_direction=tuple(k["extension_direction"]) if "extension_direction" in k else None,
-            spacer=_geom(k["spacer"]) if "spacer" in k else None,
-        )
-        for name, k in raw["link_kinds"].items()
-    }
-    fingers = {f: FingerConfig(f, c["chain"], c["suffix"], tuple(c["joints"])) for f, c in raw["fingers"].items()}
-    return BaseHand(
-        base_link=raw["base_link"],
-        joint_axis=tuple(raw["joint_axis"]),
-        joint_effort=raw["joint_effort"],
-        joint_velocity=raw["joint_velocity"],
-        kinds=kinds,
-        fingers=fingers,
-        joints={str(k): v for k, v in raw["joints"].items()},
-        chains=raw["chains"],
-        bridge_rpy={k: tuple(v) for k, v in raw["bridge_rpy"].items()},
-        bridge_name={k: str(v) for k, v in raw["bridge_name"].items()},
-        extension_length=raw["extension_length"],
-        extendable=tuple(raw["extendable"]),
-        extended_rgba=tuple(raw["extended_rgba"]),
-        tip_rgba=tuple(raw["tip_rgba"]),
-        grasp_pose={str(k): float(v) for k, v in raw["grasp_pose"].items()},
-        side_joints=tuple(str(j) for j in raw["side_joints"]),
-    )
+def _unique(names: list[str], what: str) -> None:
+    seen = set()
+    for n in names:
+        if n in seen:
+            raise HandError(f"duplicate {what} name {n!r}")
+        seen.add(n)
 
 
 def link_geoms(link: Link) -> list[Geom]:

@@ -8,9 +8,10 @@ import numpy as np
 import yourdfpy
 from scipy.spatial.transform import Rotation
 
+from lerobot_get.hands.base import Geom, base_hand
 from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.kinematics import rpy_matrix
-from lerobot_get.hands.spec import Geom, Hand, Joint, Link, base_hand, link_geoms
+from lerobot_get.hands.spec import Hand, Joint, Link, link_geoms
 
 
 def _pose(pos, rot: np.ndarray | None = None) -> np.ndarray:
@@ -29,14 +30,16 @@ def _quat_matrix(wxyz) -> np.ndarray:
 def _geometries(geom: Geom) -> list[tuple[np.ndarray, yourdfpy.Geometry]]:
     """URDF has no capsule: a capsule becomes a cylinder and two end spheres."""
     if geom.type == "box":
-        return [(_pose(geom.pos, _quat_matrix(geom.quat)), yourdfpy.Geometry(box=yourdfpy.Box(size=2 * np.asarray(geom.size))))]
+        box = yourdfpy.Geometry(box=yourdfpy.Box(size=2 * np.asarray(geom.size)))
+        return [(_pose(geom.pos, _quat_matrix(geom.quat)), box)]
     a, b = np.asarray(geom.fromto[:3]), np.asarray(geom.fromto[3:])
     radius = geom.size[0]
     axis = (b - a) / np.linalg.norm(b - a)
     rot, _ = Rotation.align_vectors([axis], [[0.0, 0.0, 1.0]])
     sphere = yourdfpy.Geometry(sphere=yourdfpy.Sphere(radius=radius))
     return [
-        (_pose((a + b) / 2, rot.as_matrix()), yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=float(np.linalg.norm(b - a))))),
+        (_pose((a + b) / 2, rot.as_matrix()),
+         yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=radius, length=float(np.linalg.norm(b - a))))),
         (_pose(a), sphere),
         (_pose(b), sphere),
     ]
@@ -73,7 +76,8 @@ def _joint(joint: Joint) -> yourdfpy.Joint:
         child=joint.child_link,
         origin=_pose(joint.origin_xyz, rpy_matrix(joint.origin_rpy)),
         axis=np.asarray(joint.axis),
-        limit=yourdfpy.Limit(effort=base.joint_effort, velocity=base.joint_velocity, lower=joint.lower, upper=joint.upper),
+        limit=yourdfpy.Limit(effort=base.joint_effort, velocity=base.joint_velocity,
+                             lower=joint.lower, upper=joint.upper),
     )
 
 
@@ -95,6 +99,8 @@ def urdf_text(hand: Hand) -> str:
 def load_urdf(text: str, source: str = "URDF") -> yourdfpy.URDF:
     """Parse URDF text without meshes or a scene graph (a broken tree must not raise deep inside yourdfpy)."""
     try:
-        return yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False, load_meshes=False, load_collision_meshes=False)
+        return yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False, load_meshes=False,
+                                  load_collision_meshes=False)
     except Exception as e:  # yourdfpy raises lxml, ValueError or its own URDFError types
-        raise HandError(f"{source}: not a readable URDF ({type(e).__name__}: {str(e).splitlines()[0] if str(e) else 'parse error'})") from None
+        detail = str(e).splitlines()[0] if str(e) else "parse error"
+        raise HandError(f"{source}: not a readable URDF ({type(e).__name__}: {detail})") from None

@@ -16,11 +16,11 @@ import numpy as np
 import yaml
 from trimesh.transformations import euler_from_matrix
 
+from lerobot_get.hands.assembly import assemble, finger_chain
+from lerobot_get.hands.base import LONG, MOTOR_IDS, base_hand
 from lerobot_get.hands.errors import HandError
-from lerobot_get.hands.family import assemble, finger_chain
 from lerobot_get.hands.files import umask
-from lerobot_get.hands.spec import LONG, MOTOR_IDS, NAME_RE, Hand, Joint, Link, base_hand
-from lerobot_get.hands.validate import hand_from_parts
+from lerobot_get.hands.spec import NAME_RE, Hand, Joint, Link, hand_from_parts
 from lerobot_get.paths import user_home
 
 YAML_KEYS = {"name", "description", "removed_joints", "extended_links"}
@@ -59,7 +59,8 @@ def hand_from_yaml(data: dict, name: str, source: str) -> Hand:
     base = base_hand()
     unknown = set(data) - YAML_KEYS
     if unknown:
-        raise HandError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} (allowed: {', '.join(sorted(YAML_KEYS))})")
+        raise HandError(f"{source}: unknown key(s) {', '.join(sorted(unknown))} "
+                        f"(allowed: {', '.join(sorted(YAML_KEYS))})")
     removed = {str(j) for j in _list(data, "removed_joints", source)}
     bad = sorted(removed - set(MOTOR_IDS), key=str)
     if bad:
@@ -72,7 +73,8 @@ def hand_from_yaml(data: dict, name: str, source: str) -> Hand:
                 chains[finger] = option
                 break
         else:
-            allowed = [sorted(set(cfg.joints) - {j.name for j in finger_chain(finger, o, set())[0]}, key=int) for o in _finger_options(finger)]
+            allowed = [sorted(set(cfg.joints) - {j.name for j in finger_chain(finger, o, set())[0]}, key=int)
+                       for o in _finger_options(finger)]
             gone = sorted(set(cfg.joints) & removed, key=int)
             raise HandError(f"{source}: removing joints {gone} from the {finger} finger leaves a gap; "
                             f"a LEAP {finger} finger can lose exactly one of {allowed}")
@@ -144,7 +146,8 @@ def read_hand_file(path: str | Path, name: str | None = None) -> Hand:
 
 def _check_name(name: str, source: str) -> None:
     if not NAME_RE.match(name):
-        raise HandError(f"{source}: hand name {name!r} must be lowercase letters, digits, '_' or '-', starting with a letter")
+        raise HandError(f"{source}: hand name {name!r} must be lowercase letters, digits, '_' or '-', "
+                        "starting with a letter")
 
 
 def add_user_hand(path: str | Path, name: str | None = None, force: bool = False) -> tuple[Hand, Path]:

@@ -63,7 +63,8 @@ class LeapHand(Robot):
         self.joints = self.hand.joint_names
         self.lower = dict(zip(self.joints, self.hand.lower, strict=True))
         self.upper = dict(zip(self.joints, self.hand.upper, strict=True))
-        self.bus = (LeapMotorsBus(config.port, hand_motors(self.hand), calibration=self.calibration, baudrate=config.baudrate)
+        self.bus = (LeapMotorsBus(config.port, hand_motors(self.hand), calibration=self.calibration,
+                                  baudrate=config.baudrate)
                     if config.backend == "real" else None)
         self.twin = None
         self.unexpected_motors: list[int] = []
@@ -217,7 +218,8 @@ class LeapHand(Robot):
         temperature = self.bus.sync_read("Present_Temperature", normalize=False, num_retry=self.config.retries)
         hot = {j: t for j, t in temperature.items() if t > self.config.temperature_limit_c}
         if hot:
-            raise HandSafetyError(f"leap_hand {self.hand.id}: motor(s) over {self.config.temperature_limit_c} C: {hot}; torque off")
+            raise HandSafetyError(f"leap_hand {self.hand.id}: motor(s) over {self.config.temperature_limit_c} C: "
+                                  f"{hot}; torque off")
         # Current-based position mode caps the current at current_limit_ma, so an overload shows as a
         # motor held near that cap: a stall (a finger blocked, pushing), which heats the motor.
         current = self.bus.sync_read("Present_Current", normalize=False, num_retry=self.config.retries)

@@ -62,8 +62,10 @@ def check_hand(port: str, hand: Hand, baudrate: int = LEAP_BAUDRATE) -> dict:
         expected = {int(j) for j in hand.joint_names}
         motors = []
         for motor_id, model in sorted(found.items()):
-            voltage, _, _ = bus.packet_handler.read2ByteTxRx(bus.port_handler, motor_id, X_SERIES_CONTROL_TABLE["Present_Input_Voltage"][0])
-            temperature, _, _ = bus.packet_handler.read1ByteTxRx(bus.port_handler, motor_id, X_SERIES_CONTROL_TABLE["Present_Temperature"][0])
+            voltage, _, _ = bus.packet_handler.read2ByteTxRx(
+                bus.port_handler, motor_id, X_SERIES_CONTROL_TABLE["Present_Input_Voltage"][0])
+            temperature, _, _ = bus.packet_handler.read1ByteTxRx(
+                bus.port_handler, motor_id, X_SERIES_CONTROL_TABLE["Present_Temperature"][0])
             motors.append({"id": motor_id, "model_number": model, "expected": motor_id in expected,
                            "voltage_v": voltage / 10, "temperature_c": temperature})
     finally:

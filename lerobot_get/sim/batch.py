@@ -61,7 +61,8 @@ class BatchSim:
     def close(self) -> None:
         self._runner.close()
 
-    def step(self, ctrl: np.ndarray, cube_force: np.ndarray | None, substeps: int, max_qvel: float = 100.0) -> np.ndarray:
+    def step(self, ctrl: np.ndarray, cube_force: np.ndarray | None, substeps: int,
+             max_qvel: float = 100.0) -> np.ndarray:
         """Advance every env by ``substeps`` physics steps under constant ``ctrl`` (envs, nu) and cube force.
 
         Returns the envs that blew up (non-finite state, |qvel| > ``max_qvel``, or MuJoCo's own reset of

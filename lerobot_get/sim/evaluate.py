@@ -72,7 +72,8 @@ def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: in
         policy = make_policy(env)
         obs = env.observation()
         renderer = TaskRenderer(env) if frames is not None else None
-        for _ in tqdm(range(steps), desc=f"eval {hand.id}", unit="step", disable=None if progress else True, leave=False):
+        for _ in tqdm(range(steps), desc=f"eval {hand.id}", unit="step", disable=None if progress else True,
+                      leave=False):
             obs, _, terminated, truncated, info = env.step(policy(obs))
             yaw += info["yaw_step"].sum()
             drops += info["dropped"].sum()

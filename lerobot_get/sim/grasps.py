@@ -105,7 +105,8 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     targets = np.clip(q0 + search.closure * hand.flexion_mask, hand.lower, hand.upper)
     substeps = PHYSICS[physics].substeps
     alive = np.ones(n, dtype=bool)
-    for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step", disable=None if progress else True, leave=False):
+    for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step",
+                  disable=None if progress else True, leave=False):
         alive &= ~sim.step(targets, None, substeps)
     alive &= sim.state[:, sim.cube_pos_index[2]] > cube_pos[:, 2] - search.max_sink
 

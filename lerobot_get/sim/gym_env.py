@@ -2,8 +2,8 @@
 
 Observations and actions use 16 fixed slots, one per LEAP motor id ("0".."15"), so every hand
 variant has the same spaces; ``joint_mask`` says which slots the hand has and ``hand_index`` which
-hand it is (:func:`lerobot_get.hands.hand_code`), so a policy can look up the hand's structure. The schema is the one the
-demonstration datasets record (keys become ``observation.<key>`` in LeRobot; ``agent_pos`` becomes
+hand it is (:func:`lerobot_get.hands.hand_code`), so a policy can look up the hand's structure. The schema
+is the one the demonstration datasets record (keys become ``observation.<key>`` in LeRobot; ``agent_pos`` becomes
 ``observation.state``).
 """
 

@@ -107,7 +107,8 @@ class CubeRotation:
         self.lower, self.upper = hand.lower, hand.upper
         sim = self.sim
         self.q_index, self.qd_index = sim.q_index, sim.qd_index
-        self.cube_pos_index, self.cube_quat_index, self.cube_vel_index = sim.cube_pos_index, sim.cube_quat_index, sim.cube_vel_index
+        self.cube_pos_index, self.cube_quat_index = sim.cube_pos_index, sim.cube_quat_index
+        self.cube_vel_index = sim.cube_vel_index
         actuators = [m.actuator(n).id for n in hand.joint_names]
         self.kp = m.actuator_gainprm[actuators, 0]
         self.kv = -m.actuator_biasprm[actuators, 2]
@@ -121,7 +122,8 @@ class CubeRotation:
         width = hand.dof + 7
         for s, g in self.grasps.items():
             if g.ndim != 2 or g.shape[1] != width or len(g) == 0:
-                raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, got {g.shape}")
+                raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, "
+                                 f"got {g.shape}")
         self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(num_envs)])
 
         n = num_envs

@@ -8,4 +8,5 @@ from lerobot_get.policies.get.modeling_get import (
 )
 from lerobot_get.policies.get.processor_get import make_get_pre_post_processors
 
-__all__ = ["ABLATIONS", "PRESETS", "GETConfig", "GETModel", "GETPolicy", "GraphAttentionBias", "make_get_pre_post_processors"]
+__all__ = ["ABLATIONS", "PRESETS", "GETConfig", "GETModel", "GETPolicy", "GraphAttentionBias",
+           "make_get_pre_post_processors"]

@@ -37,7 +37,8 @@ def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
 def cpu_flags() -> list[str]:
     """The CPU's matrix / vector flags that decide the matmul peaks (from /proc/cpuinfo)."""
     try:
-        flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags")).split()
+        lines = Path("/proc/cpuinfo").read_text().splitlines()
+        flags = next(line for line in lines if line.startswith("flags")).split()
     except (OSError, StopIteration):
         return []
     return sorted(set(flags) & {"avx2", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile", "avx512_fp16"})
@@ -49,7 +50,8 @@ class ReferenceEncoder(nn.Module):
     def __init__(self, config: GETConfig):
         super().__init__()
         self.heads = config.n_heads
-        self.embed = nn.Sequential(nn.LayerNorm(4 * config.history + 6), nn.Linear(4 * config.history + 6, config.dim_model))
+        width = 4 * config.history + 6
+        self.embed = nn.Sequential(nn.LayerNorm(width), nn.Linear(width, config.dim_model))
         layer = nn.TransformerEncoderLayer(config.dim_model, config.n_heads, config.dim_feedforward, config.dropout,
                                            batch_first=True, norm_first=True)
         self.encoder = nn.TransformerEncoder(layer, config.n_layers, enable_nested_tensor=False)
@@ -75,7 +77,8 @@ def matmul_gflops(m: int, k: int, n: int, dtype: torch.dtype, seconds: float = 1
     return 2 * m * k * n / _timed(lambda: a @ b, seconds) / 1e9
 
 
-def history_batch(batch_size: int, history: int, ids: list[str] | None = None, seed: int = 0) -> dict[str, torch.Tensor]:
+def history_batch(batch_size: int, history: int, ids: list[str] | None = None,
+                  seed: int = 0) -> dict[str, torch.Tensor]:
     """A batch in the training layout (history windows), hands drawn round-robin from ``ids`` (train split)."""
     ids = ids or split_ids("train")
     g = torch.Generator().manual_seed(seed)
@@ -84,8 +87,10 @@ def history_batch(batch_size: int, history: int, ids: list[str] | None = None, s
     mask = rows["mask"].float()
     lower, span = rows["lower"][:, None], (rows["upper"] - rows["lower"])[:, None]
     q = (lower + span * torch.rand(batch_size, history, SLOTS, generator=g)) * mask[:, None]
-    return {"observation.state": q, "observation.pd_target": q * 0.9, "observation.phase": torch.rand(batch_size, history, 2, generator=g),
-            "observation.joint_mask": mask, "observation.hand_index": codes[:, None, None].expand(-1, history, 1).clone(),
+    return {"observation.state": q, "observation.pd_target": q * 0.9,
+            "observation.phase": torch.rand(batch_size, history, 2, generator=g),
+            "observation.joint_mask": mask,
+            "observation.hand_index": codes[:, None, None].expand(-1, history, 1).clone(),
             "action": (torch.rand(batch_size, SLOTS, generator=g) * 2 - 1) * mask}
 
 
@@ -118,7 +123,8 @@ def _reference_rate(config: GETConfig, batch: dict, seconds: float) -> float:
 
     def step():
         # one mask for all layers, expanded to the 3-D per-head mask nn.MultiheadAttention takes
-        mask = policy.model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"], rows["mask"])[0]
+        mask = policy.model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"],
+                                           rows["mask"])[0]
         mask3d = mask.expand(-1, config.n_heads, -1, -1).reshape(b * config.n_heads, SLOTS, SLOTS)
         loss = ((reference(x, mask3d) - batch["action"]) ** 2).mean()
         optimizer.zero_grad()
@@ -163,7 +169,8 @@ def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, peak
             result["parameters"] = sum(p.numel() for p in policy.model.parameters())
     reference = _reference_rate(default, batch, seconds)
     p50, p99 = select_action_ms(default)
-    result.update(reference_samples_per_s=round(reference, 1), speedup_vs_reference=round(result["train_samples_per_s"] / reference, 3),
+    result.update(reference_samples_per_s=round(reference, 1),
+                  speedup_vs_reference=round(result["train_samples_per_s"] / reference, 3),
                   train_gflop_per_sample=round(flops / 1e9, 4),
                   train_gflops=round(flops * result["train_samples_per_s"] / 1e9, 1),
                   select_action_ms_p50=round(p50, 3), select_action_ms_p99=round(p99, 3))
@@ -182,7 +189,8 @@ def synthetic_demos(root: Path, frames: int = SYNTHETIC_FRAMES, episode_steps: i
     episodes = []
     for e, hand in enumerate(hands):
         batch = history_batch(episode_steps, 1, [hand.id], seed=e)
-        episodes.append({k: (v if k in ("action", "observation.joint_mask") else v[:, 0]).numpy() for k, v in batch.items()})
+        episodes.append({k: (v if k in ("action", "observation.joint_mask") else v[:, 0]).numpy()
+                         for k, v in batch.items()})
     write_part(root, "local/bench", hands, episodes)
     return root
 
@@ -202,7 +210,8 @@ def end_to_end(root: Path, preset: str, batch_size: int, seconds: float) -> dict
     policy = GETPolicy(config, dataset_meta=dataset.meta).train()
     preprocessor, _ = make_get_pre_post_processors(config, dataset.meta.stats)
     optimizer = torch.optim.Adam(policy.parameters())
-    loader = iter(torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=0, drop_last=True))
+    loader = iter(torch.utils.data.DataLoader(dataset, batch_size=batch_size, shuffle=True, num_workers=0,
+                                              drop_last=True))
     data_s, update_s = [], []
     start = time.perf_counter()
     while time.perf_counter() - start < seconds or len(data_s) < 4:
@@ -227,7 +236,8 @@ def bench_policy(seconds: float = 10.0, batch_size: int = 256, dataset: str | Pa
         peaks[name] = {"2048x2048x2048": round(matmul_gflops(2048, 2048, 2048, dtype), 1)}
         for preset in ("paper", "small"):
             d = policy_config(preset).dim_model
-            peaks[name][f"{preset}_qkv_{shape_tokens}x{d}x{3 * d}"] = round(matmul_gflops(shape_tokens, d, 3 * d, dtype), 1)
+            gflops = matmul_gflops(shape_tokens, d, 3 * d, dtype)
+            peaks[name][f"{preset}_qkv_{shape_tokens}x{d}x{3 * d}"] = round(gflops, 1)
     native = ["fp32"] + (["bf16"] if native_bf16() else [])
     best_peak = max(v for p in native for v in peaks[p].values())  # the best this machine showed
     result = {"device": "cpu", "cpu_flags": cpu_flags(), "native_bf16": native_bf16(),

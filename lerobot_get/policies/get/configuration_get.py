@@ -116,7 +116,8 @@ class GETConfig(PreTrainedConfig):
                              + ("" if "action" in self.output_features else " and the 'action' output"))
 
     def get_optimizer_preset(self) -> AdamConfig:
-        return AdamConfig(lr=self.optimizer_lr, betas=self.optimizer_betas, grad_clip_norm=self.optimizer_grad_clip_norm)
+        return AdamConfig(lr=self.optimizer_lr, betas=self.optimizer_betas,
+                          grad_clip_norm=self.optimizer_grad_clip_norm)
 
     def get_scheduler_preset(self) -> InverseSqrtWithWarmupSchedulerConfig:
         return InverseSqrtWithWarmupSchedulerConfig(warmup_fraction=self.warmup_fraction)

@@ -57,13 +57,16 @@ class GraphAttentionBias(nn.Module):
     def forward(self, spd: Tensor, parent_distance: Tensor, child_distance: Tensor, key_mask: Tensor) -> list[Tensor]:
         # A batch holds few distinct hands (<= 44 train hands in 256 samples): look the tables up once
         # per hand and index the result, which also makes the backward pass a small index_add.
-        structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1), key_mask.long()], 1)
+        structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1),
+                               key_mask.long()], 1)
         hands, inverse = torch.unique(structure, dim=0, return_inverse=True)
         first = torch.full((len(hands),), len(inverse), device=inverse.device).scatter_reduce(
             0, inverse, torch.arange(len(inverse), device=inverse.device), "amin")
-        spd, parent_distance, child_distance, key_mask = (t[first] for t in (spd, parent_distance, child_distance, key_mask))
+        spd, parent_distance, child_distance, key_mask = (
+            t[first] for t in (spd, parent_distance, child_distance, key_mask))
         u, n = key_mask.shape
-        padding = torch.zeros(u, 1, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(~key_mask[:, None, None], float("-inf"))
+        padding = torch.zeros(u, 1, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(
+            ~key_mask[:, None, None], float("-inf"))
         if self.spd is None and self.parent is None:
             return [padding.index_select(0, inverse)] * self.n_layers
         bias = 0
@@ -87,7 +90,8 @@ class EncoderLayer(nn.Module):
         self.heads, self.dropout = heads, dropout
         self.norm_attention, self.norm_feedforward = nn.LayerNorm(dim), nn.LayerNorm(dim)
         self.qkv, self.out = nn.Linear(dim, 3 * dim), nn.Linear(dim, dim)
-        self.feedforward = nn.Sequential(nn.Linear(dim, feedforward), nn.ReLU(), nn.Dropout(dropout), nn.Linear(feedforward, dim))
+        self.feedforward = nn.Sequential(nn.Linear(dim, feedforward), nn.ReLU(), nn.Dropout(dropout),
+                                         nn.Linear(feedforward, dim))
         self.drop = nn.Dropout(dropout)
 
     def forward(self, x: Tensor, attn_mask: Tensor, slots: Tensor) -> Tensor:
@@ -258,8 +262,9 @@ class GETPolicy(PreTrainedPolicy):
         if batch["observation.state"].dim() == 3:
             return {k: batch[k][:, -h:] for k in HISTORY_KEYS}
         if self.windows is None or "index" not in batch:
-            raise ValueError("GET trains on history windows: batches need (B, H, 16) observations, or single frames with "
-                             "their dataset 'index' from a policy built with that dataset's meta (as lerobot-train does)")
+            raise ValueError("GET trains on history windows: batches need (B, H, 16) observations, "
+                             "or single frames with their dataset 'index' from a policy built with that dataset's meta "
+                             "(as lerobot-train does)")
         device = batch["observation.state"].device
         return {k: v.to(device) for k, v in self.windows.windows(batch["index"], h).items()}
 
@@ -291,13 +296,14 @@ class GETPolicy(PreTrainedPolicy):
 
     def _with_history(self, batch: dict[str, Tensor]) -> dict[str, Tensor]:
         """Single frames (B, ...) -> history (B, H, ...): the env's last H frames, flushed at reset."""
-        missing = [k for k in ("observation.state", "observation.pd_target", "observation.phase", "observation.hand_index")
-                   if k not in batch]
+        needed = ("observation.state", "observation.pd_target", "observation.phase", "observation.hand_index")
+        missing = [k for k in needed if k not in batch]
         if missing:
             raise ValueError(f"GET's select_action needs the demo schema; missing {missing}. A robot's joint angles "
                              "become that schema in the checkpoint's preprocessor (get_robot_observation step): "
                              "call it through the saved processors, not the policy alone")
-        frame = {"observation.state": batch["observation.state"], "observation.pd_target": batch["observation.pd_target"],
+        frame = {"observation.state": batch["observation.state"],
+                 "observation.pd_target": batch["observation.pd_target"],
                  "observation.phase": batch["observation.phase"],
                  "observation.hand_index": batch["observation.hand_index"].reshape(-1, 1)}
         h = self.config.history
@@ -325,7 +331,8 @@ class GETPolicy(PreTrainedPolicy):
 
         template = MODEL_CARD if MODEL_CARD.exists() else files("lerobot.templates") / "lerobot_modelcard_template.md"
         card_data = ModelCardData(license=license or "apache-2.0", library_name="lerobot", pipeline_tag="robotics",
-                                  tags=sorted(set(tags or []) | {"robotics", "lerobot", model_type, "get-zero", "leap_hand"}),
+                                  tags=sorted(set(tags or []) | {"robotics", "lerobot", model_type, "get-zero",
+                                                                 "leap_hand"}),
                                   model_name=model_type, datasets=dataset_repo_id)
         context = _build_card_context(cfg, dataset_meta, self.config.input_features, self.config.output_features)
         c = self.config

@@ -51,7 +51,10 @@ def hand_tensors(hand: Hand) -> dict[str, torch.Tensor]:
             parent_slot[slot] = MOTOR_IDS.index(up)
             depth[slot] = depth[parent_slot[slot]] + 1
         origin_rot[slot], origin_pos[slot], axis[slot] = rpy_matrix(joint.origin_rpy), joint.origin_xyz, joint.axis
-    as_float = lambda a: torch.tensor(a, dtype=torch.float32)
+
+    def as_float(a):
+        return torch.tensor(a, dtype=torch.float32)
+
     return {"mask": torch.tensor(mask), "spd": torch.tensor(spd), "parent_distance": torch.tensor(parent),
             "child_distance": torch.tensor(parent.T.copy()), "lower": as_float(lower), "upper": as_float(upper),
             "features": as_float(features), "dfs_position": torch.tensor(dfs), "parent_slot": torch.tensor(parent_slot),
@@ -131,7 +134,10 @@ def joint_positions(rows: dict[str, torch.Tensor], q: torch.Tensor) -> torch.Ten
     rot = torch.eye(3, dtype=q.dtype, device=q.device).expand(b, SLOTS + 1, 3, 3).clone()
     pos = torch.zeros(b, SLOTS + 1, 3, dtype=q.dtype, device=q.device)
     parent = rows["parent_slot"]
-    gather = lambda t: t.gather(1, parent.view(b, SLOTS, *([1] * (t.dim() - 2))).expand(-1, -1, *t.shape[2:]))
+
+    def gather(t):  # each slot's parent's row of t (b, SLOTS + 1, ...)
+        return t.gather(1, parent.view(b, SLOTS, *([1] * (t.dim() - 2))).expand(-1, -1, *t.shape[2:]))
+
     for _ in range(int(rows["depth"].max()) + 1):
         parent_rot, parent_pos = gather(rot), gather(pos)
         new_pos = parent_pos + (parent_rot @ rows["origin_pos"][..., None])[..., 0]

@@ -1,0 +1,73 @@
+"""``lerobot-get bench``: benchmarks that print JSON (simulator, GET policy)."""
+
+from __future__ import annotations
+
+import json
+
+from lerobot_get.hands import HandError
+
+
+def cmd_bench_sim(args) -> None:
+    from lerobot_get.sim.bench import bench_sim
+
+    if min(args.envs) < 1 or args.seconds <= 0:
+        raise HandError(f"--envs must be >= 1 and --seconds > 0, got envs {args.envs}, seconds {args.seconds}")
+    result = bench_sim(args.hand, envs=tuple(args.envs), seconds=args.seconds, physics=args.physics)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"hand {result['hand']} ({result['physics']} physics, cube held, {result['contacts']} contacts): "
+          f"raw mj_step {result['raw_steps_per_s']:.0f}/s, {result['substeps']} substeps per control step")
+    for run in result["runs"]:
+        print(f"  {run['envs']:>5} envs x {run['threads']} thread(s): {run['control_steps_per_s']:>9.0f} "
+              f"control steps/s  ratio {run['ratio']:.2f}")
+
+
+def cmd_bench_policy(args) -> None:
+    import torch
+
+    from lerobot_get.policies.get.bench import bench_policy
+
+    if args.seconds <= 0 or args.batch_size < 1:
+        raise HandError(f"--seconds must be > 0 and --batch-size >= 1, got {args.seconds}, {args.batch_size}")
+    if args.threads:
+        torch.set_num_threads(args.threads)
+    result = bench_policy(seconds=args.seconds, batch_size=args.batch_size, dataset=args.dataset)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"CPU flags {' '.join(result['cpu_flags'])}; {result['torch_threads']} torch threads; "
+          f"matmul 2048^3 fp32 {result['peak_gflops']['fp32']['2048x2048x2048']:.0f}, "
+          f"bf16 {result['peak_gflops']['bf16']['2048x2048x2048']:.0f} GFLOP/s")
+    for name, row in result["presets"].items():
+        print(f"  {name:5s} {row['precision']}: train {row['train_samples_per_s']:.0f} samples/s "
+              f"(fp32 {row['train_samples_per_s_fp32']:.0f}, bf16 {row['train_samples_per_s_bf16']:.0f}; reference "
+              f"{row['reference_samples_per_s']:.0f}, x{row['speedup_vs_reference']:.2f}), "
+              f"{row['train_gflops']:.0f} GFLOP/s "
+              f"= {row.get('fraction_of_peak', 0):.0%} of peak; select_action p50 {row['select_action_ms_p50']:.2f} ms")
+    for run in result["end_to_end"]["runs"]:
+        print(f"  lerobot-train loop, small, batch {run['batch_size']}: data_s {run['data_s']:.3f}, "
+              f"updt_s {run['updt_s']:.3f} ({run['data_over_updt']:.2f}x), {run['samples_per_s']:.0f} samples/s "
+              f"= {run['fraction_of_model_only']:.0%} of model-only")
+
+
+
+def add_parser(sub) -> None:
+    bench = sub.add_parser("bench", help="benchmarks that print JSON")
+    bs = bench.add_subparsers(dest="command", required=True)
+    p = bs.add_parser("sim", help="batched control steps/s vs the raw single-thread mj_step rate")
+    p.add_argument("--hand", default="001")
+    p.add_argument("--envs", type=int, nargs="+", default=[1, 64, 256, 1024])
+    p.add_argument("--seconds", type=float, default=2.0, help="measuring time per configuration")
+    p.add_argument("--physics", choices=["fast", "strict"], default="fast")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench_sim)
+
+    p = bs.add_parser("policy", help="GET training vs matmul peak and a reference, the lerobot-train data path, "
+                                     "select_action latency")
+    p.add_argument("--seconds", type=float, default=10.0, help="per measurement")
+    p.add_argument("--batch-size", type=int, default=256)
+    p.add_argument("--threads", type=int, help="torch threads (default: torch's)")
+    p.add_argument("--dataset", help="a demo dataset for the end-to-end loop (default: a synthetic one, 20k frames)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_bench_policy)

@@ -1,0 +1,116 @@
+"""``lerobot-get demos``: expert demonstrations as LeRobot datasets (collect, info, merge, push)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from lerobot_get.cli.common import hand_ids
+from lerobot_get.hands import HandError, get_hand
+from lerobot_get.paths import SHIPPED_EXPERTS
+
+
+def cmd_demos_collect(args) -> None:
+    from lerobot_get.datasets.collect import CollectConfig, collect, file_sha256
+
+    config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
+                           action_noise=args.action_noise)
+    hands = [get_hand(i) for i in hand_ids(args.hands)]
+    experts = {}
+    for hand in hands:
+        path = Path(args.experts) / hand.id / "policy.pt"
+        if not path.exists():
+            have = sorted(p.parent.name for p in Path(args.experts).glob("*/policy.pt"))
+            raise HandError(f"no expert for hand {hand.id}: {path} is missing "
+                            f"(experts in {args.experts}: {', '.join(have) or 'none'})")
+        experts[hand.id] = path
+    actor = actor_id = None
+    if args.student:  # DAgger: the student drives, the expert labels
+        from lerobot_get.eval.sim_policy import CheckpointPolicy
+
+        weights = Path(args.student) / "model.safetensors"
+        if not weights.exists():
+            raise HandError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
+        actor_id = file_sha256(weights)
+        actor = lambda task: CheckpointPolicy(task, args.student)  # noqa: E731
+    summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
+                      actor_id=actor_id)
+    if args.json:
+        print(json.dumps(summary))
+        return
+    quality = ", ".join(f"{h} {s['deg_per_s']:.1f} deg/s" for h, s in summary["hands"].items() if "deg_per_s" in s)
+    print(f"{summary['root']}: {summary['episodes']} episodes, {summary['frames']} frames ({summary['hours']} h) of "
+          f"{len(hands)} hand(s); demos {quality}; simulated in {summary['sim_s']:.0f} s, "
+          f"written in {summary['write_s']:.0f} s "
+          f"({summary['frames_per_s_written']} frames/s), {summary['data_bytes_per_frame']} bytes/frame")
+
+
+def cmd_demos_info(args) -> None:
+    from lerobot_get.datasets.embodiments import demo_info, lengths_by_hand
+    from lerobot_get.datasets.schema import FEATURES, FPS
+
+    info = demo_info(args.root)
+    if args.json:
+        print(json.dumps(info))
+        return
+    frames = lengths_by_hand(info)
+    total = sum(sum(n) for n in frames.values())
+    print(f"{args.root}: {len(info['episodes'])} episodes, {total} frames ({total / FPS / 3600:.2f} h at {FPS} Hz)")
+    for hand, lengths in frames.items():
+        print(f"  hand {hand}: {len(lengths)} episodes, {sum(lengths)} frames")
+    print("  features: " + ", ".join(f"{k} {f['shape']}" for k, f in FEATURES.items()))
+
+
+def cmd_demos_merge(args) -> None:
+    from lerobot_get.datasets.merge import merge_demos
+
+    info = merge_demos(args.roots, args.out, args.repo_id)
+    if args.json:
+        print(json.dumps(info))
+        return
+    print(f"{args.out}: {len(info['episodes'])} episodes of hands {', '.join(info['hands'])}")
+
+
+def cmd_demos_push(args) -> None:
+    from lerobot_get.datasets.merge import push_demos
+
+    push_demos(args.root, args.repo_id, private=args.private)
+    print(f"pushed {args.root} to https://huggingface.co/datasets/{args.repo_id}")
+
+
+
+def add_parser(sub) -> None:
+    demos = sub.add_parser("demos", help="expert demonstrations as LeRobot datasets: collect, info, merge, push")
+    ds = demos.add_subparsers(dest="command", required=True)
+    p = ds.add_parser("collect", help="roll out each hand's expert into one LeRobot v3.0 dataset (resumable)")
+    p.add_argument("--hands", nargs="+", required=True, metavar="ID")
+    p.add_argument("--hours", type=float, default=7.0, help="of demonstrations per hand at 20 Hz (GET-Zero: 7)")
+    p.add_argument("--out", required=True,
+                   help="the dataset folder (must not exist; <out>.parts/ holds work in progress)")
+    p.add_argument("--repo-id", help="Hub name for the dataset (default local/<out name>)")
+    p.add_argument("--experts", default=str(SHIPPED_EXPERTS),
+                   help="folder of <hand>/policy.pt (default: the shipped experts)")
+    p.add_argument("--envs", type=int, default=100, help="episodes simulated together")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--student", metavar="CHECKPOINT",
+                   help="DAgger: a GET pretrained_model folder drives the hand, the expert labels each frame")
+    p.add_argument("--action-noise", type=float, default=0.0,
+                   help="std of noise on the executed action; the clean expert action is recorded (DART)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_demos_collect)
+    p = ds.add_parser("info", help="a demo dataset's hands and each episode's hand and length (checks it too)")
+    p.add_argument("root")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_demos_info)
+    p = ds.add_parser("merge", help="combine demo datasets into one (LeRobot's aggregate), keeping their hands")
+    p.add_argument("roots", nargs="+", metavar="ROOT")
+    p.add_argument("--out", required=True)
+    p.add_argument("--repo-id")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_demos_merge)
+    p = ds.add_parser("push", help="upload a demo dataset and its card to the Hugging Face Hub")
+    p.add_argument("root")
+    p.add_argument("--repo-id", required=True)
+    p.add_argument("--private", action="store_true")
+    p.set_defaults(func=cmd_demos_push)

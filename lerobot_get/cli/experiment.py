@@ -1,0 +1,142 @@
+"""``lerobot-get experiment``: the paper's experiments (Table 3 FK-only, Table 1, Fig. 5, zero-shot)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+from lerobot_get.hands import HandError
+
+
+def cmd_experiment_fk_only(args) -> None:
+    from lerobot_get.eval.fk_only import MODELS, PAPER_MM, fk_only
+
+    if args.seeds < 1 or args.minutes <= 0:
+        raise HandError(f"--seeds must be >= 1 and --minutes > 0, got seeds {args.seeds}, minutes {args.minutes}")
+    if args.dataset:
+        from lerobot_get.datasets.embodiments import check_dataset
+
+        check_dataset(args.dataset)
+    table = fk_only(seeds=args.seeds, minutes=args.minutes, preset=args.preset, out=args.out, dataset=args.dataset,
+                    progress=not args.json)
+    if args.json:
+        print(json.dumps(table))
+        return
+    print(f"FK-only, mean per-joint error on the new_graph hands ({args.seeds} seed(s), {args.minutes} min per model, "
+          f"preset {args.preset}); table and plot in {args.out}")
+    for name in MODELS:
+        row = table[name]
+        print(f"  {name:7s} {row['mean_mm']:7.2f} ± {row['std_mm']:.2f} mm   "
+              f"(paper {PAPER_MM[name][0]:.2f} ± {PAPER_MM[name][1]:.2f})")
+
+
+def _experiment_config(args, **extra):
+    from lerobot_get.eval.table1 import ExperimentConfig
+
+    given = {k: getattr(args, k) for k in ("dataset", "out", "rows", "seeds", "split_set", "preset", "steps",
+                                           "batch_size",
+                                           "lr", "envs", "eval_steps", "threads", "hands_per_category")}
+    try:  # flags left out take the config's defaults: one place for them
+        return ExperimentConfig(**{k: v for k, v in given.items() if v is not None}, **extra)
+    except ValueError as e:
+        raise HandError(str(e)) from None
+
+
+def cmd_experiment_table1(args) -> None:
+    from lerobot_get.eval.table1 import table1, table_markdown
+
+    table = table1(_experiment_config(args), progress=not args.json)
+    if args.json:
+        print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
+        return
+    print(table_markdown(table), end="")
+    print(f"table1.json (per-hand scores too), table1.md, table1.png in {table['config']['out']}")
+
+
+def cmd_experiment_dataset_size(args) -> None:
+    from lerobot_get.eval.table1 import ZERO_SHOT, dataset_size
+
+    extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
+    result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"zero-shot deg/s against train hands (order {' '.join(result['order'])}); "
+          f"dataset_size.json and .png in {result['config']['out']}")
+    for p in result["points"]:
+        print(f"  {p['row']:7s} seed {p['seed']} {p['hands']:3d} hands: "
+              + "  ".join(f"{c} {p[c]:6.2f}" for c in ZERO_SHOT))
+
+
+def cmd_experiment_zero_shot(args) -> None:
+    from lerobot_get.eval.table1 import table_markdown, zero_shot
+
+    policies = {}
+    for item in args.policy:
+        name, sep, path = item.partition("=")
+        if not sep or not name or not path:
+            raise HandError(f"--policy {item!r}: expected NAME=CHECKPOINT, e.g. GET=checkpoints/policies/get")
+        policies[name] = path
+    if args.hands_per_category is not None and args.hands_per_category < 1:
+        raise HandError(f"--hands-per-category must be >= 1, got {args.hands_per_category}")
+    try:
+        table = zero_shot(policies, args.out, args.split_set, args.hands_per_category, args.envs, args.eval_steps,
+                          args.threads, progress=not args.json)
+    except ValueError as e:
+        raise HandError(str(e)) from None
+    if args.json:
+        print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
+        return
+    print(table_markdown(table), end="")
+    print(f"zero_shot.json (per-hand scores too), zero_shot.md, zero_shot.png in {args.out}")
+
+
+
+def add_parser(sub) -> None:
+    experiment = sub.add_parser("experiment", help="the paper's experiments")
+    xs = experiment.add_subparsers(dest="command", required=True)
+    p = xs.add_parser("fk-only",
+                      help="Table 3: GET, ET, ET+DFS learn forward kinematics on train hands, tested on new_graph")
+    p.add_argument("--seeds", type=int, default=5)
+    p.add_argument("--minutes", type=float, default=6.0, help="training wall time per model and seed")
+    p.add_argument("--preset", choices=["small", "paper"], default="small")
+    p.add_argument("--dataset", help="a demo dataset: half of each batch from its states of train hands")
+    p.add_argument("--out", default="outputs/fk_only", help="runs.json (resumable), table.json, fk_only.png")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_experiment_fk_only)
+
+    runs = argparse.ArgumentParser(add_help=False)  # what table1 and dataset-size share: one budget, one protocol
+    runs.add_argument("--dataset", required=True, help="demo dataset of the train hands (lerobot-get demos collect)")
+    runs.add_argument("--out", help="runs, per-hand scores and results; resumable (default outputs/table1)")
+    runs.add_argument("--seeds", type=int, help="(default 3)")
+    runs.add_argument("--split-set", help="a split set of hand_configs/splits.yaml (default cpu_scale)")
+    runs.add_argument("--preset", choices=["small", "paper"], help="(default small)")
+    runs.add_argument("--steps", type=int, help="lerobot-train steps per run, every row (default 4000)")
+    runs.add_argument("--batch-size", type=int, help="(default 64)")
+    runs.add_argument("--lr", type=float, help="(default 5e-4)")
+    runs.add_argument("--envs", type=int, help="evaluation envs per hand (default 32)")
+    runs.add_argument("--eval-steps", type=int, help="evaluation control steps per hand (default 400 = 20 s)")
+    runs.add_argument("--threads", type=int, help="(default 2)")
+    runs.add_argument("--hands-per-category", type=int, help="score only the first K hands of each category")
+    runs.add_argument("--json", action="store_true")
+    p = xs.add_parser("table1", parents=[runs], help="Table 1: rows x seeds trained by lerobot-train, scored on "
+                                                    "train, new_graph, new_geo, new_graph_geo hands")
+    p.add_argument("--rows", nargs="+",
+                   help="of ET ET+DFS GET ET+SL ET+PE+SE ET+PE+SL ET+SE+SL (default GET ET ET+DFS)")
+    p.set_defaults(func=cmd_experiment_table1)
+    p = xs.add_parser("dataset-size", parents=[runs], help="Fig. 5: zero-shot deg/s against the number of train hands")
+    p.add_argument("--rows", nargs="+", help="(default GET ET)")
+    p.add_argument("--sizes", type=int, nargs="+", help="numbers of train hands, nested sets (default 1 5 10)")
+    p.set_defaults(func=cmd_experiment_dataset_size)
+
+    p = xs.add_parser("zero-shot", help="trained checkpoints and the shipped experts on the hands of each category")
+    p.add_argument("--policy", action="append", required=True, metavar="NAME=CHECKPOINT",
+                   help="e.g. GET=checkpoints/policies/get (repeat for each row)")
+    p.add_argument("--out", required=True)
+    p.add_argument("--split-set", default="cpu_scale")
+    p.add_argument("--hands-per-category", type=int, default=2, help="the first K hands of each category")
+    p.add_argument("--envs", type=int, default=32)
+    p.add_argument("--eval-steps", type=int, default=400, help="control steps per hand (20 Hz)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_experiment_zero_shot)

@@ -1,0 +1,131 @@
+"""``lerobot-get expert``: per-hand PPO experts (train, farm, plot, list)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from lerobot_get.cli.common import hand_ids
+from lerobot_get.hands import HandError, get_hand
+from lerobot_get.paths import SHIPPED_EXPERTS
+
+
+def _expert_config(args):
+    from lerobot_get.experts.train import ExpertConfig
+
+    if getattr(args, "seed", 0) < 0 or args.threads < 1:
+        raise HandError(f"--seed must be >= 0 and --threads >= 1, got seed {getattr(args, 'seed', 0)}, "
+                        f"threads {args.threads}")
+    if args.envs < 1 or args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
+        raise HandError(f"--envs and --iterations must be >= 1 and --minutes > 0, got envs {args.envs}, "
+                        f"iterations {args.iterations}, minutes {args.minutes}")
+    return ExpertConfig(num_envs=args.envs, threads=args.threads)
+
+
+def cmd_expert_train(args) -> None:
+    from lerobot_get.experts.train import BAR, train_expert
+
+    hand = get_hand(args.hand)
+    config = _expert_config(args)
+    out = Path(args.out or f"outputs/experts/{hand.id}/seed{args.seed}")
+    try:
+        manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
+                                resume=args.resume, config=config, progress=not args.json)
+    except (FileExistsError, FileNotFoundError) as e:
+        raise HandError(str(e)) from None
+    if args.json:
+        print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
+        return
+    score = manifest["score"]
+    print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
+          f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
+          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}")
+
+
+def cmd_expert_farm(args) -> None:
+    from lerobot_get.experts.farm import farm, parse_shard
+    from lerobot_get.experts.train import BAR
+
+    shard = parse_shard(args.shard)
+    if args.seeds < 1:
+        raise HandError(f"--seeds must be >= 1, got {args.seeds}")
+    if args.screen is not None and args.screen < 1:
+        raise HandError(f"--screen must be >= 1 iteration, got {args.screen}")
+    config = _expert_config(args)
+    summaries = farm(hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
+                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen)
+    if args.json:
+        print(json.dumps(summaries))
+        return
+    for s in summaries:
+        print(f"hand {s['hand']}: best seed {s['best_seed']} {s['deg_per_s']:.2f} deg/s "
+              f"({'passes' if s['passes'] else 'FAILS'} the bar: {BAR}); seeds {s['seeds']}")
+
+
+def cmd_expert_plot(args) -> None:
+    from lerobot_get.experts.plot import plot_curves
+
+    if Path(args.out).suffix.lower() != ".png":
+        raise HandError(f"--out must name a .png file, got {args.out!r}")
+    print(f"wrote {plot_curves([Path(r) for r in args.runs], Path(args.out))}")
+
+
+def cmd_expert_list(args) -> None:
+    from lerobot_get.experts.policy import list_experts
+
+    rows = list_experts(Path(args.root))
+    if args.json:
+        for row in rows:
+            print(json.dumps(row))
+        return
+    print("| hand | fingers (index, thumb, middle, ring joints) | deg/s | drops/min | wall time (min) "
+          "| env steps (M) |")
+    print("|---|---|---|---|---|---|")
+    for row in rows:
+        fingers = get_hand(row["hand"]).fingers
+        print(f"| {row['hand']} | {fingers['index']} {fingers['thumb']} {fingers['middle']} {fingers['ring']} "
+              f"| {row['deg_per_s']:.2f} | {row['drops_per_min']:.2f} | {row['wall_time_s'] / 60:.1f} "
+              f"| {row['env_steps'] / 1e6:.1f} |")
+
+
+
+def add_parser(sub) -> None:
+    expert = sub.add_parser("expert", help="per-hand PPO experts (rsl-rl): train one, or farm many")
+    es = expert.add_subparsers(dest="command", required=True)
+    training = argparse.ArgumentParser(add_help=False)  # options shared by train and farm
+    training.add_argument("--iterations", type=int, default=700,
+                          help="PPO iterations of 512 envs x 24 steps (700 = 8.6M steps, ~45 min for hand 001 here)")
+    training.add_argument("--minutes", type=float, help="stop after this much training wall time")
+    training.add_argument("--envs", type=int, default=512)
+    training.add_argument("--threads", type=int, default=2)
+    training.add_argument("--json", action="store_true")
+
+    p = es.add_parser("train", parents=[training], help="train one expert")
+    p.add_argument("--hand", required=True)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.set_defaults(func=cmd_expert_train)
+
+    p = es.add_parser("farm", parents=[training], help="train many hands x seeds, keep the best seed per hand")
+    p.add_argument("--hands", nargs="+", required=True, metavar="ID")
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--shard", default="0/1", help="i/n: this worker takes every n-th hand from the i-th")
+    p.add_argument("--screen", type=int, metavar="K",
+                   help="train every seed K iterations first, then only the best seed on to --iterations")
+    p.add_argument("--out", default="outputs/experts")
+    p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
+                                  "(e.g. checkpoints/experts)")
+    p.set_defaults(func=cmd_expert_farm)
+
+    p = es.add_parser("plot", help="learning curves of runs (deg/s vs wall time and env steps) as a PNG")
+    p.add_argument("runs", nargs="+", metavar="RUN", help="run folders (with manifest.json or progress.json)")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=cmd_expert_plot)
+
+    p = es.add_parser("list", help="the shipped experts' table (hand, fingers, deg/s, drops/min, wall time, steps)")
+    p.add_argument("--root", default=str(SHIPPED_EXPERTS),
+                   help="folder of <hand>/manifest.json (default: the shipped experts)")
+    p.add_argument("--json", action="store_true", help="one JSON object per expert per line")
+    p.set_defaults(func=cmd_expert_list)

@@ -1,0 +1,35 @@
+"""Any hand by what names it: a GET-Zero id (001-633) or a user-added hand's name, and the code it travels as."""
+
+from __future__ import annotations
+
+import zlib
+
+from lerobot_get.hands.errors import HandError
+from lerobot_get.hands.family import LAST_ID, _family_hand
+from lerobot_get.hands.spec import Hand
+
+USER_CODE_BASE = 1000  # user hands travel as 1000 + a hash of their name: never a GET-Zero id
+
+
+def get_hand(hand_id: str | int) -> Hand:
+    """A GET-Zero hand by id ("1", "001", 1) or a user-added hand by name."""
+    key = str(hand_id).strip()
+    if key.isdigit():
+        if not 1 <= int(key) <= LAST_ID:
+            raise HandError(f"unknown hand id {key!r}: GET-Zero ids run from 001 to {LAST_ID}")
+        return _family_hand(f"{int(key):03d}")
+    from lerobot_get.hands.user import load_user_hand  # user.py pulls in trimesh: only when a name is asked
+
+    return load_user_hand(key)
+
+
+def hand_code(hand_id: str) -> int:
+    """The number a hand travels as in observations and datasets (``observation.hand_index``).
+
+    A GET-Zero hand is its id (``"139"`` -> 139); a user hand is 1000 + a stable hash of its name below
+    10^6, so the code is the same on every machine and exact in float32. A policy maps the code back
+    to a hand through the family or the hand descriptions a dataset carries.
+    """
+    if hand_id.isdigit():
+        return int(hand_id)
+    return USER_CODE_BASE + zlib.crc32(hand_id.encode()) % 1_000_000
