@@ -496,12 +496,13 @@ def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos, tmp_pa
     assert end_to_end(synthetic, "small", batch_size=8, seconds=0.01)["samples_per_s"] > 0
 
 
-def test_the_shipped_student_loads_and_acts_on_a_hand_it_never_saw():
+@pytest.mark.parametrize("name, variant", [("get", "GET"), ("get_offline", "GET"), ("et", "ET")])
+def test_the_shipped_policies_load_and_act_on_hands_they_never_saw(name, variant):
     from lerobot_get.paths import SHIPPED_EXPERTS
 
-    path = SHIPPED_EXPERTS.parent / "policies" / "get"
+    path = SHIPPED_EXPERTS.parent / "policies" / name
     policy = GETPolicy.from_pretrained(str(path)).eval()
-    assert policy.config.variant() == "GET" and policy.config.preset == "small"
+    assert policy.config.variant() == variant and policy.config.preset == "small"
     batch, rows = _batch(["139", "585"], h=1)  # new_graph, new_graph_geo
     frame = {k: v[:, 0] for k, v in batch.items() if k.startswith("observation.")}
     action = policy.select_action(frame)
