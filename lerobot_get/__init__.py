@@ -1,7 +1,10 @@
 """lerobot_get: GET-Zero (graph embodiment transformer) for LEAP hand variants, as a LeRobot plugin.
 
-Pipeline, data flowing one way: ``hand_configs/`` -> ``hands`` -> ``sim`` -> ``experts`` ->
-``datasets`` -> ``policies`` -> ``eval`` / ``robots``. A stage never imports a later one.
+Pipeline, data flowing one way: ``hand_configs/`` -> ``hands`` -> ``conventions`` / ``session`` -> ``sim``
+-> ``experts`` -> ``datasets`` -> ``policies`` -> ``eval`` / ``robots`` -> ``cli``. A stage never imports
+a later one (``tests/test_layering.py`` checks it). ``conventions`` holds what every later stage shares
+(16 motor-id slots, control period, action scale, gait clock, demo schema keys); ``session`` the hand a
+robot attached for GET's processors.
 """
 
 import os

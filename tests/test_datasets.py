@@ -271,11 +271,12 @@ def test_collect_cli_errors(tmp_path, capsys):
 
 
 def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasps, tmp_path):
+    from lerobot_get.conventions import ACTION_SCALE
     from lerobot_get.eval.sim_policy import CheckpointPolicy
     from lerobot_get.experts.policy import ExpertPolicy
     from lerobot_get.policies.get import GETPolicy
     from lerobot_get.policies.get.bench import policy_config
-    from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, Randomization, TaskConfig
+    from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
     hand = get_hand("001")
     config = TaskConfig(episode_steps=20, randomization=Randomization(enabled=True, pushes=False))

@@ -14,13 +14,14 @@ import pytest
 import torch
 
 from lerobot_get.cli import main
+from lerobot_get.conventions import ACTION_SCALE
 from lerobot_get.experts.farm import farm, parse_shard
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.hands import HandError, get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
-from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, TaskConfig
+from lerobot_get.sim.task import CubeRotation, TaskConfig
 
 TINY = dict(num_envs=16, steps_per_env=4, actor_hidden=(32,), critic_hidden=(32,),
             eval_envs=4, eval_steps=10, final_eval_envs=4, final_eval_steps=10, eval_minutes=0.0,

@@ -12,12 +12,13 @@ import torch
 from conftest import run_lerobot
 from dynamixel_emulator import DynamixelEmulator
 
+from lerobot_get.conventions import slot_index
 from lerobot_get.hands import HandError, get_hand
 from lerobot_get.policies.get import make_get_pre_post_processors
 from lerobot_get.policies.get.bench import policy_config
-from lerobot_get.policies.get.processor_get import attach_hand, detach_hand
 from lerobot_get.robots import LeapHand, LeapHandConfig
 from lerobot_get.robots.leap_hand import HandSafetyError, to_rad, to_ticks
+from lerobot_get.session import attach_hand, detach_hand
 
 
 def _ids(hand_id):
@@ -214,7 +215,7 @@ def test_lerobot_calibrate_homes_every_motor_to_the_open_pose(tmp_path):
 
 def test_a_robot_frame_becomes_exactly_what_the_sim_env_shows(cached_grasps):
     """The GET processors turn a robot's joint angles into the env's schema and delta actions into the env's targets."""
-    from lerobot_get.sim.gym_env import LeapCubeRotateEnv, slot_index
+    from lerobot_get.sim.gym_env import LeapCubeRotateEnv
 
     cached_grasps("139")
     hand = get_hand("139")

@@ -4,10 +4,10 @@ import mujoco
 import numpy as np
 import pytest
 
+from lerobot_get.conventions import ACTION_SCALE, CONTROL_DT
 from lerobot_get.hands import get_hand
 from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, cache_path, generate_grasps, load_grasps
-from lerobot_get.sim.scene import CONTROL_DT
-from lerobot_get.sim.task import ACTION_SCALE, SCALE_BUCKETS, CubeRotation, RewardWeights, TaskConfig, yaw_delta
+from lerobot_get.sim.task import SCALE_BUCKETS, CubeRotation, RewardWeights, TaskConfig, yaw_delta
 
 
 @pytest.fixture

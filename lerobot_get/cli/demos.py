@@ -46,8 +46,9 @@ def cmd_demos_collect(args) -> None:
 
 
 def cmd_demos_info(args) -> None:
+    from lerobot_get.conventions import FPS
     from lerobot_get.datasets.embodiments import demo_info, lengths_by_hand
-    from lerobot_get.datasets.schema import FEATURES, FPS
+    from lerobot_get.datasets.schema import FEATURES
 
     info = demo_info(args.root)
     if args.json:

@@ -5,11 +5,12 @@ per-episode hand metadata stored in ``meta/embodiments.json``, ``collect`` the r
 rollouts, ``merge`` combining datasets and publishing them to the Hub.
 """
 
+from lerobot_get.conventions import FPS, ROBOT_TYPE
 from lerobot_get.datasets.embodiments import (
     DemoEmbodiments,
     DemoError,
     read_embodiments,
 )
-from lerobot_get.datasets.schema import FEATURES, FPS, ROBOT_TYPE
+from lerobot_get.datasets.schema import FEATURES
 
 __all__ = ["FEATURES", "FPS", "ROBOT_TYPE", "DemoEmbodiments", "DemoError", "read_embodiments"]

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from lerobot_get.conventions import FPS, ROBOT_TYPE, TASK_DESCRIPTION, slot_index, to_slots
 from lerobot_get.datasets.embodiments import (
     EMBODIMENTS_FILE,
     DemoEmbodiments,
@@ -28,12 +29,11 @@ from lerobot_get.datasets.embodiments import (
     write_embodiments,
 )
 from lerobot_get.datasets.merge import merge_demos
-from lerobot_get.datasets.schema import FEATURES, FPS, ROBOT_TYPE, TASK, empty_frames
+from lerobot_get.datasets.schema import FEATURES, empty_frames
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.hands import Hand, hand_code
 from lerobot_get.hands.files import write_atomic
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.gym_env import slot_index
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
 SETTINGS_FILE = "collection.json"
@@ -94,7 +94,7 @@ def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...
     slots = slot_index(task.hand)
     frames = empty_frames(steps * n)
     view = {k: v.reshape(steps, n, *v.shape[1:]) for k, v in frames.items()}  # (step, env, ...)
-    view["observation.joint_mask"][:, :, slots] = 1.0
+    view["observation.joint_mask"][:] = to_slots(np.ones(len(slots)), slots)
     view["observation.hand_index"][:] = hand_code(task.hand.id)
     length = np.full(n, steps)
     alive = np.ones(n, dtype=bool)
@@ -102,10 +102,10 @@ def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...
     obs = task.observation()
     for t in range(steps):
         action = policy(obs)
-        view["observation.state"][t][:, slots] = task.q
-        view["observation.pd_target"][t][:, slots] = task.target
+        view["observation.state"][t] = to_slots(task.q, slots)
+        view["observation.pd_target"][t] = to_slots(task.target, slots)
         view["observation.phase"][t] = task.phase
-        view["action"][t][:, slots] = action
+        view["action"][t] = to_slots(action, slots)
         if actor is not None:
             action = actor(obs)
         elif action_noise:
@@ -133,7 +133,7 @@ def write_part(root: Path, repo_id: str, hands: list[Hand], episodes: list[dict]
     try:
         for episode in episodes:
             for t in range(len(episode["action"])):
-                dataset.add_frame({k: v[t] for k, v in episode.items()} | {"task": TASK})
+                dataset.add_frame({k: v[t] for k, v in episode.items()} | {"task": TASK_DESCRIPTION})
             dataset.save_episode()
     finally:
         dataset.finalize()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from lerobot_get.conventions import FPS
 from lerobot_get.datasets.embodiments import (
     DemoEmbodiments,
     DemoError,
@@ -12,7 +13,7 @@ from lerobot_get.datasets.embodiments import (
     summarize,
     write_embodiments,
 )
-from lerobot_get.datasets.schema import FEATURES, FPS
+from lerobot_get.datasets.schema import FEATURES
 
 PAPER = "https://arxiv.org/abs/2407.15002"
 CITATION = """@article{patel2024getzero,

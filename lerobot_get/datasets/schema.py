@@ -11,13 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lerobot_get.conventions import ACTION, OBSERVATION_FEATURES
 from lerobot_get.hands.spec import MOTOR_IDS
-from lerobot_get.sim.gym_env import TASK_DESCRIPTION
-from lerobot_get.sim.scene import CONTROL_DT
-
-FPS = round(1 / CONTROL_DT)
-ROBOT_TYPE = "leap_hand"
-TASK = TASK_DESCRIPTION
 
 
 def _slots(suffix: str) -> list[str]:
@@ -28,14 +23,16 @@ def _float(names: list[str]) -> dict:
     return {"dtype": "float32", "shape": (len(names),), "names": names}
 
 
-FEATURES: dict[str, dict] = {
-    "observation.state": _float(_slots("pos")),            # joint angle, rad (the real hand's `<joint>.pos`)
-    "observation.pd_target": _float(_slots("target")),     # PD target, rad
-    "observation.phase": _float(["phase.sin", "phase.cos"]),  # 2 s gait clock
-    "observation.joint_mask": _float(_slots("present")),   # 1 where the hand has that motor
-    "observation.hand_index": _float(["hand_index"]),      # lerobot_get.hands.hand_code of the hand
-    "action": _float(_slots("delta")),                     # expert action in [-1, 1]: target += action / 24
+_NAMES: dict[str, list[str]] = {
+    "observation.state": _slots("pos"),            # joint angle, rad (the real hand's `<joint>.pos`)
+    "observation.pd_target": _slots("target"),     # PD target, rad
+    "observation.phase": ["phase.sin", "phase.cos"],  # 2 s gait clock
+    "observation.joint_mask": _slots("present"),   # 1 where the hand has that motor
+    "observation.hand_index": ["hand_index"],      # lerobot_get.hands.hand_code of the hand
+    ACTION: _slots("delta"),                       # expert action in [-1, 1]: target += action / 24
 }
+# lerobot_get.conventions' features, in their order, with a name for each value.
+FEATURES: dict[str, dict] = {key: _float(_NAMES[key]) for key in (*OBSERVATION_FEATURES, ACTION)}
 
 
 def schema_problems(features: dict) -> list[str]:

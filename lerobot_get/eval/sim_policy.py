@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from lerobot_get.conventions import from_slots, slot_index
 from lerobot_get.hands import HandError
 from lerobot_get.policies.get.processor_get import schema_frame
 from lerobot_get.sim.evaluate import BASELINES
-from lerobot_get.sim.gym_env import slot_index
 from lerobot_get.sim.task import CubeRotation
 
 
@@ -37,7 +37,7 @@ class CheckpointPolicy:
         frame = schema_frame(env.hand, env.q, env.target, env.phase)
         with torch.inference_mode():
             action = self.policy.select_action(frame)
-        return np.clip(action.numpy()[:, self.slots], -1.0, 1.0)
+        return np.clip(from_slots(action.numpy(), self.slots), -1.0, 1.0)
 
     def reset(self, envs: np.ndarray) -> None:
         self.policy.reset_envs(envs)

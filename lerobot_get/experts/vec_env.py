@@ -7,7 +7,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
-from lerobot_get.sim.scene import CONTROL_DT
+from lerobot_get.conventions import CONTROL_DT
 from lerobot_get.sim.task import CubeRotation
 
 

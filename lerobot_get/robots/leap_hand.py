@@ -25,11 +25,12 @@ from lerobot.motors.dynamixel.tables import X_SERIES_CONTROL_TABLE
 from lerobot.robots.robot import Robot
 from lerobot.robots.utils import ensure_safe_goal_position
 
+from lerobot_get.conventions import ACTION_SCALE
 from lerobot_get.hands import get_hand
-from lerobot_get.policies.get.processor_get import attach_hand, detach_hand
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
-from lerobot_get.sim.task import ACTION_SCALE, CubeRotation, Randomization, TaskConfig
+from lerobot_get.session import attach_hand, detach_hand
+from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
 logger = logging.getLogger(__name__)
 TICKS_PER_RAD = 4096 / (2 * math.pi)

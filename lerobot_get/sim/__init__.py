@@ -1,9 +1,10 @@
 """MuJoCo in-hand cube rotation: scene, batched stepping, the GET-Zero task, grasp cache, metric, envs.
 
-Depends only on ``lerobot_get.hands``. ``scene`` builds hand + cube, ``batch`` steps many envs with
-``mujoco.rollout``, ``task`` is the vectorised task (actions, observations, reward, resets),
-``grasps`` the per-hand start states, ``evaluate`` the deg/s metric and baselines, ``gym_env`` /
-``lerobot_env`` the gymnasium and LeRobot views, ``bench`` the throughput benchmark.
+Depends only on ``lerobot_get.hands`` and ``lerobot_get.conventions``. ``scene`` builds hand + cube,
+``batch`` steps many envs with ``mujoco.rollout``, ``task`` is the vectorised task (actions,
+observations, reward, resets), ``grasps`` the per-hand start states, ``evaluate`` the deg/s metric
+and baselines, ``gym_env`` / ``lerobot_env`` the gymnasium and LeRobot views, ``bench`` the
+throughput benchmark.
 """
 
 import gymnasium as gym

@@ -11,10 +11,10 @@ from typing import Callable, Protocol
 import numpy as np
 from tqdm import tqdm
 
+from lerobot_get.conventions import CONTROL_DT
 from lerobot_get.hands.spec import Hand, base_hand
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.render import TaskRenderer
-from lerobot_get.sim.scene import CONTROL_DT
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
 

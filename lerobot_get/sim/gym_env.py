@@ -12,24 +12,25 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
+from lerobot_get.conventions import (
+    ENV_KEYS,
+    FPS,
+    OBSERVATION_FEATURES,
+    SLOTS,
+    TASK_DESCRIPTION,
+    from_slots,
+    slot_index,
+    to_slots,
+)
 from lerobot_get.hands import get_hand, hand_code
-from lerobot_get.hands.spec import MOTOR_IDS, Hand
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.render import TaskRenderer
-from lerobot_get.sim.scene import CONTROL_DT, PHYSICS
+from lerobot_get.sim.scene import PHYSICS
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
-
-SLOTS = len(MOTOR_IDS)
-TASK_DESCRIPTION = "Rotate the cube counter-clockwise about the vertical axis with the fingers."
-
-
-def slot_index(hand: Hand) -> np.ndarray:
-    """Slot (motor id) of each of the hand's joints, in the hand's joint order."""
-    return np.array([MOTOR_IDS.index(j) for j in hand.joint_names])
 
 
 class LeapCubeRotateEnv(gym.Env):
-    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / CONTROL_DT)}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": FPS}
 
     def __init__(self, hand: str = "001", physics: str = "fast", randomize: bool = True, pushes: bool = False,
                  episode_steps: int = 400, render_mode: str | None = None, width: int = 320, height: int = 240):
@@ -44,15 +45,15 @@ class LeapCubeRotateEnv(gym.Env):
         self.render_mode, self.width, self.height = render_mode, width, height
         self.task_description = self.task = TASK_DESCRIPTION
         self.slots = slot_index(self.hand)
-        self.joint_mask = np.zeros(SLOTS, dtype=np.float32)
-        self.joint_mask[self.slots] = 1.0
+        self.joint_mask = to_slots(np.ones(len(self.slots)), self.slots)
         self.hand_index = np.array([hand_code(self.hand.id)], dtype=np.float32)
-        box = lambda n, lim: gym.spaces.Box(-lim, lim, (n,), dtype=np.float32)  # noqa: E731
         angle = np.float32(np.pi)  # every LEAP joint range lies inside (-pi, pi)
-        self.observation_space = gym.spaces.Dict({"agent_pos": box(SLOTS, angle), "pd_target": box(SLOTS, angle),
-                                                  "phase": box(2, 1.0), "joint_mask": box(SLOTS, 1.0),
-                                                  "hand_index": gym.spaces.Box(0, 2e6, (1,), dtype=np.float32)})
-        self.action_space = box(SLOTS, 1.0)
+        bounds = {"agent_pos": (-angle, angle), "pd_target": (-angle, angle), "phase": (-1.0, 1.0),
+                  "joint_mask": (-1.0, 1.0), "hand_index": (0, 2e6)}
+        self.observation_space = gym.spaces.Dict({
+            key: gym.spaces.Box(*bounds[key], OBSERVATION_FEATURES[schema_key], dtype=np.float32)
+            for key, schema_key in ENV_KEYS.items()})
+        self.action_space = gym.spaces.Box(-1.0, 1.0, (SLOTS,), dtype=np.float32)
         self._task: CubeRotation | None = None  # built on first reset (async workers fork before)
         self._renderer = None
 
@@ -62,9 +63,8 @@ class LeapCubeRotateEnv(gym.Env):
 
     def _obs(self) -> dict[str, np.ndarray]:
         task = self._task
-        q, target = np.zeros(SLOTS, dtype=np.float32), np.zeros(SLOTS, dtype=np.float32)
-        q[self.slots], target[self.slots] = task.q[0], task.target[0]
-        return {"agent_pos": q, "pd_target": target, "phase": task.phase[0].astype(np.float32),
+        return {"agent_pos": to_slots(task.q[0], self.slots), "pd_target": to_slots(task.target[0], self.slots),
+                "phase": task.phase[0].astype(np.float32),
                 "joint_mask": self.joint_mask.copy(), "hand_index": self.hand_index.copy()}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -82,7 +82,7 @@ class LeapCubeRotateEnv(gym.Env):
         action = np.asarray(action, dtype=np.float64).reshape(-1)
         if action.shape != (SLOTS,):
             raise ValueError(f"action must have {SLOTS} values (one per motor id), got shape {action.shape}")
-        _, reward, terminated, truncated, info = self._task.step(action[self.slots][None])
+        _, reward, terminated, truncated, info = self._task.step(from_slots(action, self.slots)[None])
         out = {"is_success": bool(info["is_success"][0]), "yaw_rate": float(self._task.yaw_rate[0]),
                "dropped": bool(info["dropped"][0]), "diverged": bool(info["diverged"][0])}
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out

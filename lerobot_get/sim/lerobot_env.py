@@ -6,29 +6,22 @@ from dataclasses import dataclass, field
 
 from lerobot.configs import FeatureType, PolicyFeature
 from lerobot.envs.configs import EnvConfig
-from lerobot.utils.constants import ACTION, OBS_STATE
+from lerobot.utils.constants import ACTION
 
-from lerobot_get.sim.gym_env import SLOTS
+from lerobot_get.conventions import ACTION_SHAPE, ENV_KEYS, FPS, OBSERVATION_FEATURES
 
 GYM_NAMESPACE = "lerobot_get"
 GYM_TASK = "LeapCubeRotate-v0"
 
 
 def _features() -> dict[str, PolicyFeature]:
-    return {
-        ACTION: PolicyFeature(type=FeatureType.ACTION, shape=(SLOTS,)),
-        "agent_pos": PolicyFeature(type=FeatureType.STATE, shape=(SLOTS,)),
-        "pd_target": PolicyFeature(type=FeatureType.STATE, shape=(SLOTS,)),
-        "phase": PolicyFeature(type=FeatureType.STATE, shape=(2,)),
-        "joint_mask": PolicyFeature(type=FeatureType.STATE, shape=(SLOTS,)),
-        "hand_index": PolicyFeature(type=FeatureType.STATE, shape=(1,)),
-    }
+    return {ACTION: PolicyFeature(type=FeatureType.ACTION, shape=ACTION_SHAPE),
+            **{key: PolicyFeature(type=FeatureType.STATE, shape=OBSERVATION_FEATURES[schema_key])
+               for key, schema_key in ENV_KEYS.items()}}
 
 
 def _features_map() -> dict[str, str]:
-    return {ACTION: ACTION, "agent_pos": OBS_STATE, "pd_target": "observation.pd_target",
-            "phase": "observation.phase", "joint_mask": "observation.joint_mask",
-            "hand_index": "observation.hand_index"}
+    return {ACTION: ACTION, **ENV_KEYS}
 
 
 @EnvConfig.register_subclass("leap_cube")
@@ -37,7 +30,7 @@ class LeapCubeEnv(EnvConfig):
     """In-hand cube z-rotation on one LEAP hand variant (``hand``: a family id or a user hand name)."""
 
     task: str | None = GYM_TASK
-    fps: int = 20
+    fps: int = FPS
     hand: str = "001"
     physics: str = "fast"
     randomize: bool = True

@@ -7,12 +7,12 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from lerobot_get.conventions import CONTROL_DT
 from lerobot_get.hands.mjcf import build_spec
 from lerobot_get.hands.spec import Hand
 
 CUBE_SIZE = 0.075  # m, GET-Zero's cube edge
 CUBE_MASS = 0.05  # kg, nominal (randomised per episode by the task)
-CONTROL_DT = 0.05  # s, 20 Hz
 
 
 @dataclass(frozen=True)

@@ -11,29 +11,13 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from lerobot_get.conventions import CONTROL_DT, PHASE_PERIOD_S, gait_phase, next_target
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.batch import BatchSim
-from lerobot_get.sim.scene import CONTROL_DT, PHYSICS, build_scene
+from lerobot_get.sim.scene import PHYSICS, build_scene
 
-ACTION_SCALE = 1 / 24  # rad of PD-target change per unit action per control step (GET-Zero, LEAP)
 SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
 SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)
-
-
-def next_target(target: np.ndarray, action: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
-    """The PD target after one delta action: ``clip(target + a / 24, limits)``, ``a`` clipped to [-1, 1].
-
-    The one place a policy's delta action becomes an absolute joint target: the simulator steps
-    with it and the GET processor uses it for a real (or twin) LEAP hand.
-    """
-    action = np.clip(np.nan_to_num(action, nan=0.0), -1.0, 1.0)
-    return np.clip(target + action * ACTION_SCALE, lower, upper)
-
-
-def gait_phase(steps: np.ndarray, period: float) -> np.ndarray:
-    """(n, 2) sin, cos of the gait clock after ``steps`` control steps of an episode."""
-    angle = 2 * np.pi * np.asarray(steps, dtype=np.float64).reshape(-1) * CONTROL_DT / period
-    return np.stack([np.sin(angle), np.cos(angle)], axis=1)
 
 
 @dataclass
@@ -77,7 +61,7 @@ class TaskConfig:
     physics: str = "fast"
     episode_steps: int = 400  # 20 s at 20 Hz
     history: int = 3  # control steps stacked in the expert observation
-    phase_period: float = 2.0  # s
+    phase_period: float = PHASE_PERIOD_S  # s
     drop_height: float = 0.4  # world z of the cube centre below which it counts as dropped (palm at 0.5)
     lost_distance: float = 0.3  # m between cube and palm beyond which the cube is off the hand: dropped
     max_qvel: float = 100.0  # |qvel| beyond this is a blow-up

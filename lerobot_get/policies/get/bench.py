@@ -17,21 +17,20 @@ from lerobot.configs.types import FeatureType, PolicyFeature
 from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
+from lerobot_get.conventions import ACTION, ACTION_SHAPE, OBSERVATION_FEATURES, SLOTS
 from lerobot_get.hands import get_hand, hand_code, split_ids
 from lerobot_get.policies.get.configuration_get import GETConfig, native_bf16
 from lerobot_get.policies.get.modeling_get import GETPolicy, tokens
-from lerobot_get.policies.get.structure import SLOTS, HandBank
+from lerobot_get.policies.get.structure import HandBank
 
-FEATURES = {"observation.state": (SLOTS,), "observation.pd_target": (SLOTS,), "observation.phase": (2,),
-            "observation.joint_mask": (SLOTS,), "observation.hand_index": (1,)}
 PRECISIONS = {"fp32": torch.float32, "bf16": torch.bfloat16}
 SYNTHETIC_FRAMES = 20000  # the end-to-end loop's dataset when none is given
 
 
 def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
     return GETConfig(preset=preset, device=device, push_to_hub=False,
-                     input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in FEATURES.items()},
-                     output_features={"action": PolicyFeature(FeatureType.ACTION, (SLOTS,))}, **overrides)
+                     input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in OBSERVATION_FEATURES.items()},
+                     output_features={ACTION: PolicyFeature(FeatureType.ACTION, ACTION_SHAPE)}, **overrides)
 
 
 def cpu_flags() -> list[str]:

@@ -12,6 +12,8 @@ from lerobot.optim.schedulers import LRSchedulerConfig
 from torch.optim import Optimizer
 from torch.optim.lr_scheduler import LambdaLR
 
+from lerobot_get.conventions import OBSERVATION_FEATURES
+
 # Paper sizes (GET-Zero Tab. 4) and a CPU preset (d 128, 4 layers: the FK prototype's size).
 PRESETS = {"paper": {"dim_model": 512, "n_layers": 8, "n_heads": 16, "dim_feedforward": 1024},
            "small": {"dim_model": 128, "n_layers": 4, "n_heads": 4, "dim_feedforward": 256}}
@@ -27,8 +29,7 @@ ABLATIONS = {
     "GET": {"spatial_bias": True, "parent_child_bias": True, "self_model": True, "dfs_encoding": False},
 }
 
-STATE_KEYS = ("observation.state", "observation.pd_target", "observation.phase", "observation.joint_mask",
-              "observation.hand_index")
+STATE_KEYS = tuple(OBSERVATION_FEATURES)
 
 
 def native_bf16() -> bool:

@@ -17,9 +17,10 @@ import torch.nn.functional as F
 from lerobot.policies.pretrained import PreTrainedPolicy
 from torch import Tensor, nn
 
+from lerobot_get.conventions import SLOTS
 from lerobot_get.datasets.history import HISTORY_KEYS, HistoryWindows
 from lerobot_get.policies.get.configuration_get import GETConfig
-from lerobot_get.policies.get.structure import SLOTS, HandBank, joint_positions
+from lerobot_get.policies.get.structure import HandBank, joint_positions
 
 FIXED_FEATURES = 6  # joint origin xyz + rpy w.r.t. the parent link
 MODEL_CARD = Path(__file__).resolve().parents[3] / "model_card.md"

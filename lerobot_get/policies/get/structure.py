@@ -12,19 +12,19 @@ import numpy as np
 import torch
 from torch import nn
 
+from lerobot_get.conventions import SLOTS, slot_index
 from lerobot_get.hands import Hand, HandError, get_hand, hand_code
 from lerobot_get.hands.family import LAST_ID
 from lerobot_get.hands.graph import embodiment_graph, joint_features
 from lerobot_get.hands.kinematics import rpy_matrix
 from lerobot_get.hands.spec import MOTOR_IDS
 
-SLOTS = len(MOTOR_IDS)
 PALM = SLOTS  # the parent "slot" of palm-mounted joints
 
 
 def hand_tensors(hand: Hand) -> dict[str, torch.Tensor]:
     """Slot-indexed tensors of one hand; absent slots are zero (SPD -1, parent slot = PALM)."""
-    slots = [MOTOR_IDS.index(j) for j in hand.joint_names]
+    slots = slot_index(hand)
     graph = embodiment_graph(hand)
     n = SLOTS
     mask = np.zeros(n, dtype=bool)
