@@ -80,14 +80,20 @@ def test_table1_trains_each_row_and_scores_every_category(tiny_table):
     assert table["splits"]["train"] == ["001", "009"]  # the dataset's hands, both with a shipped expert
     assert table["scored"] == {"train": ["001"], "new_graph": ["004"], "new_geo": ["590"], "new_graph_geo": ["580"]}
     assert set(table["rows"]) == {"RL experts", "GET", "ET"}
+    categories = {"train", "new_graph", "new_geo", "new_graph_geo"}
     for row in ("GET", "ET"):
-        assert set(table["rows"][row]) == {"train", "new_graph", "new_geo", "new_graph_geo"}
-        for entry in table["rows"][row].values():
-            assert math.isfinite(entry["deg_per_s"]) and entry["seeds"] == 1 and entry["hands"] == 1
-        per_hand = table["per_hand"][row]["0"]
-        assert sorted(per_hand) == ["001", "004", "580", "590"]
-        assert all(r["envs"] == 2 and r["steps"] == 8 for r in per_hand.values())
-    assert set(table["rows"]["RL experts"]) == {"train", "new_graph"}  # experts exist for 001 and 004 only
+        summary = table["rows"][row]
+        assert categories <= set(summary) and summary["seeds"] == 1
+        for category in categories:  # [mean, std] over seeds; one seed: std 0, mean that hand's score
+            mean, std = summary[category]
+            assert math.isfinite(mean) and std == 0.0
+        runs = table["runs"][row]["0"]
+        assert sorted(runs) == sorted(summary["per_hand"]) == ["001", "004", "580", "590"]
+        assert summary["per_hand"]["004"] == [runs["004"]["deg_per_s"], 0.0] == [summary["new_graph"][0], 0.0]
+        assert all(r["envs"] == 2 and r["steps"] == 8 for r in runs.values())
+    experts = table["rows"]["RL experts"]
+    assert {"train", "new_graph"} <= set(experts) and not {"new_geo", "new_graph_geo"} & set(experts)  # 001, 004 only
+    assert table["command"].startswith("lerobot-get experiment table1 --dataset ")
     # the rows really differ: ET has no graph biases, so its checkpoint holds other weights
     get_cfg = json.loads((_run(config, "GET") / "train/checkpoints/000002/pretrained_model/config.json").read_text())
     et_cfg = json.loads((_run(config, "ET") / "train/checkpoints/000002/pretrained_model/config.json").read_text())
@@ -162,7 +168,9 @@ def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table)
     episodes = read_embodiments(config.dataset).episodes
     assert trained_on["episodes"] == [i for i, h in enumerate(episodes) if h == "001"] and "009" in episodes
     assert [(p["hands"], p["train_hands"]) for p in result["points"]] == [(1, ["001"]), (2, ["001", "009"])]
-    assert all(math.isfinite(p[c]) for p in result["points"] for c in ("new_graph", "new_geo", "new_graph_geo"))
+    assert all(math.isfinite(p["new_graph"]) for p in result["points"])
+    curve = result["curves"]["GET"]
+    assert list(curve) == ["1", "2"] and curve["2"][0] == result["points"][1]["new_graph"]
     assert (get.parent.parent / "dataset_size.png").stat().st_size > 10_000
 
 
@@ -178,8 +186,8 @@ def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_g
     assert printed.startswith("| | Training | New Graph | New Geo | New Graph & Geo |")
     table = json.loads((out / "zero_shot.json").read_text())
     assert table["scored"] == {"train": ["001"], "new_graph": ["004"], "new_geo": ["590"], "new_graph_geo": ["580"]}
-    assert set(table["rows"]["GET"]) == {"train", "new_graph", "new_geo", "new_graph_geo"}
-    assert sorted(table["per_hand"]["RL experts"]["0"]) == ["001", "004"]
+    assert {"train", "new_graph", "new_geo", "new_graph_geo"} <= set(table["rows"]["GET"])
+    assert sorted(table["rows"]["RL experts"]["per_hand"]) == ["001", "004"]
     assert (out / "zero_shot.png").stat().st_size > 10_000
     assert main(["experiment", "zero-shot", "--policy", "GET", "--out", str(out)]) == 2
     assert "expected NAME=CHECKPOINT" in capsys.readouterr().err

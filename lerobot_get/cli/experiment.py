@@ -54,18 +54,17 @@ def cmd_experiment_table1(args) -> None:
 
 
 def cmd_experiment_dataset_size(args) -> None:
-    from lerobot_get.eval.table1 import ZERO_SHOT, dataset_size
+    from lerobot_get.eval.table1 import dataset_size
 
     extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
     result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
     if args.json:
         print(json.dumps(result))
         return
-    print(f"zero-shot deg/s against train hands (order {' '.join(result['order'])}); "
+    print(f"New Graph deg/s (zero-shot) against train hands (order {' '.join(result['order'])}); "
           f"dataset_size.json and .png in {result['config']['out']}")
-    for p in result["points"]:
-        print(f"  {p['row']:7s} seed {p['seed']} {p['hands']:3d} hands: "
-              + "  ".join(f"{c} {p[c]:6.2f}" for c in ZERO_SHOT))
+    for row, curve in result["curves"].items():
+        print(f"  {row:7s} " + "  ".join(f"{n} hands {v[0]:5.2f} ± {v[1]:.2f}" for n, v in curve.items()))
 
 
 def cmd_experiment_zero_shot(args) -> None:
@@ -124,9 +123,9 @@ def add_parser(sub) -> None:
     p.add_argument("--rows", nargs="+",
                    help="of ET ET+DFS GET ET+SL ET+PE+SE ET+PE+SL ET+SE+SL (default GET ET ET+DFS)")
     p.set_defaults(func=cmd_experiment_table1)
-    p = xs.add_parser("dataset-size", parents=[runs], help="Fig. 5: zero-shot deg/s against the number of train hands")
+    p = xs.add_parser("dataset-size", parents=[runs], help="Fig. 5: New Graph deg/s against the number of train hands")
     p.add_argument("--rows", nargs="+", help="(default GET ET)")
-    p.add_argument("--sizes", type=int, nargs="+", help="numbers of train hands, nested sets (default 1 5 10)")
+    p.add_argument("--sizes", type=int, nargs="+", help="numbers of train hands, nested sets (default 1 3 5 10)")
     p.set_defaults(func=cmd_experiment_dataset_size)
 
     p = xs.add_parser("zero-shot", help="trained checkpoints and the shipped experts on the hands of each category")

@@ -39,7 +39,6 @@ DEFAULT_ROWS = ("GET", "ET", "ET+DFS")
 EXPERTS_ROW = "RL experts"
 CATEGORY_NAMES = {"train": "Training", "new_graph": "New Graph", "new_geo": "New Geo",
                   "new_graph_geo": "New Graph & Geo"}
-ZERO_SHOT = ("new_graph", "new_geo", "new_graph_geo")
 # GET-Zero Table 1 (deg/s, mean over 5 seeds), for the reader's comparison only.
 PAPER = {"RL experts": {"train": 16.50},
          **{row: dict(zip(SPLITS, scores)) for row, scores in {
@@ -74,7 +73,7 @@ class ExperimentConfig:
     eval_steps: int = 400
     threads: int = 2
     hands_per_category: int | None = None          # score only the first k hands of each category
-    sizes: tuple[int, ...] = (1, 5, 10)            # Fig. 5: numbers of train hands (nested sets)
+    sizes: tuple[int, ...] = (1, 3, 5, 10)         # Fig. 5: numbers of train hands (nested sets)
 
     def __post_init__(self):
         self.rows = tuple(self.rows)
@@ -236,18 +235,34 @@ def _category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | 
     return float(np.mean([r["deg_per_s"] for r in scored])), float(np.mean([r["drops_per_min"] for r in scored]))
 
 
+def _mean_std(values: list[float]) -> list[float]:
+    return [round(float(np.mean(values)), 3), round(float(np.std(values)), 3)]
+
+
 def _row_summary(runs: dict[int, dict], split: dict[str, list[str]]) -> dict:
-    """Per category: mean and std over seeds of the category mean (deg/s), and mean drops/min."""
-    out = {}
+    """The shape other tools read: per category ``[mean, std]`` over seeds of the category mean (deg/s),
+    ``seeds``, ``per_hand`` ``[mean, std]`` over seeds; drops/min the same way beside them."""
+    out, drops = {}, {}
     for category, hands in split.items():
         scores = [s for s in (_category_scores(r, hands) for r in runs.values()) if s is not None]
         if scores:
-            deg = [s[0] for s in scores]
-            hands_scored = len([h for h in hands if h in next(iter(runs.values()))])
-            out[category] = {"deg_per_s": round(float(np.mean(deg)), 3), "std": round(float(np.std(deg)), 3),
-                             "drops_per_min": round(float(np.mean([s[1] for s in scores])), 3),
-                             "seeds": len(scores), "hands": hands_scored}
-    return out
+            out[category] = _mean_std([s[0] for s in scores])
+            drops[category] = _mean_std([s[1] for s in scores])
+    scored_hands = [h for hands in split.values() for h in hands if any(h in r for r in runs.values())]
+    return out | {"seeds": len(runs), "drops_per_min": drops,
+                  "per_hand": {h: _mean_std([r[h]["deg_per_s"] for r in runs.values() if h in r])
+                               for h in scored_hands},
+                  "per_hand_drops_per_min": {h: _mean_std([r[h]["drops_per_min"] for r in runs.values() if h in r])
+                                             for h in scored_hands}}
+
+
+def _command(verb: str, config: ExperimentConfig, extra: list[str]) -> str:
+    """The CLI line that makes (or resumes) this result: every setting spelt out."""
+    return " ".join(["lerobot-get", "experiment", verb, "--dataset", config.dataset, "--out", config.out, "--seeds",
+                     str(config.seeds), "--split-set", config.split_set, "--preset", config.preset, "--steps",
+                     str(config.steps), "--batch-size", str(config.batch_size), "--lr", str(config.lr), "--envs",
+                     str(config.envs), "--eval-steps", str(config.eval_steps), *extra]
+                    + (["--hands-per-category", str(config.hands_per_category)] if config.hands_per_category else []))
 
 
 def table1(config: ExperimentConfig, progress: bool = True) -> dict:
@@ -272,18 +287,20 @@ def table1(config: ExperimentConfig, progress: bool = True) -> dict:
         per_run.setdefault(row, {})[seed] = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json",
                                                            config.protocol(), config.threads, bar)
     bar.close()
-    table = _write_table(out, "table1", per_run, split, shown, config.protocol(), asdict(config), config.split_set)
-    table["train_s"] = {row: {seed: _read_json(run_folder(out, row, seed) / "run.json")["train_s"]
-                              for seed in range(config.seeds)} for row in config.rows}
-    write_atomic(out / "table1.json", json.dumps(table, indent=1))
-    return table
+    train_s = {row: {str(seed): _read_json(run_folder(out, row, seed) / "run.json")["train_s"]
+                     for seed in range(config.seeds)} for row in config.rows}
+    command = _command("table1", config, ["--rows", *config.rows])
+    return _write_table(out, "table1", per_run, split, shown, config.protocol(), asdict(config), config.split_set,
+                        command, train_s)
 
 
 def _write_table(out: Path, name: str, per_run: dict, split: dict, shown: dict, protocol: dict, config: dict,
-                 split_set_name: str) -> dict:
-    table = {"config": config, "split_set": split_set_name, "splits": split, "scored": shown, "protocol": protocol,
-             "rows": {row: _row_summary(runs, shown) for row, runs in per_run.items()},
-             "per_hand": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
+                 split_set_name: str, command: str, train_s: dict | None = None) -> dict:
+    """``rows`` (see ``_row_summary``), ``splits``, ``command``; the raw per-seed scores under ``runs``."""
+    table = {"rows": {row: _row_summary(runs, shown) for row, runs in per_run.items()}, "splits": split,
+             "command": command, "scored": shown, "split_set": split_set_name, "protocol": protocol,
+             "config": config, "train_s": train_s,
+             "runs": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
     write_atomic(out / f"{name}.json", json.dumps(table, indent=1))
     write_atomic(out / f"{name}.md", table_markdown(table))
     plot_table1(table, out / f"{name}.png")
@@ -320,14 +337,18 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
                                            config.protocol(), threads, bar)}
     bar.close()
     settings = {"policies": {k: str(v) for k, v in policies.items()}, "hands_per_category": hands_per_category}
-    return _write_table(out, "zero_shot", per_run, split, shown, config.protocol(), settings, split_set_name)
+    command = " ".join(["lerobot-get", "experiment", "zero-shot", *(f"--policy {k}={v}" for k, v in policies.items()),
+                        "--out", str(out), "--split-set", split_set_name, "--envs", str(envs), "--eval-steps",
+                        str(eval_steps)] + (["--hands-per-category", str(hands_per_category)]
+                                            if hands_per_category else []))
+    return _write_table(out, "zero_shot", per_run, split, shown, config.protocol(), settings, split_set_name, command)
 
 
-def _cell(entry: dict | None) -> str:
-    if entry is None:
+def _cell(summary: dict, category: str) -> str:
+    if category not in summary:
         return "–"
-    spread = f" ± {entry['std']:.2f}" if entry["seeds"] > 1 else ""
-    return f"{entry['deg_per_s']:.2f}{spread} ({entry['drops_per_min']:.1f})"
+    (mean, std), drops = summary[category], summary["drops_per_min"][category][0]
+    return f"{mean:.2f}{f' ± {std:.2f}' if summary['seeds'] > 1 else ''} ({drops:.1f})"
 
 
 def table_markdown(table: dict) -> str:
@@ -335,16 +356,16 @@ def table_markdown(table: dict) -> str:
     rows = table["rows"]
     lines = ["| | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |", "|---" * (len(SPLITS) + 1) + "|"]
     for row, summary in rows.items():
-        lines.append(f"| {row} | " + " | ".join(_cell(summary.get(c)) for c in SPLITS) + " |")
+        lines.append(f"| {row} | " + " | ".join(_cell(summary, c) for c in SPLITS) + " |")
     baselines = [r for r in ("ET", "ET+DFS") if r in rows]
     if "GET" in rows and baselines:
         ratios = []
         for c in SPLITS:
-            best = max((rows[b][c]["deg_per_s"] for b in baselines if c in rows[b]), default=None)
-            get = rows["GET"].get(c, {}).get("deg_per_s")
+            best = max((rows[b][c][0] for b in baselines if c in rows[b]), default=None)
+            get = rows["GET"][c][0] if c in rows["GET"] else None
             ratios.append(f"{get / best:.2f}x" if best and best > 0 and get is not None else "–")
         lines.append("| GET / best of " + ", ".join(baselines) + " | " + " | ".join(ratios) + " |")
-    seeds = max((e["seeds"] for s in rows.values() for e in s.values()), default=0)
+    seeds = max((s["seeds"] for s in rows.values()), default=0)
     protocol = table["protocol"]
     lines += ["", f"deg/s (drops/min), mean ± std over {seeds} seed(s); each category the mean over its hands; "
               f"{protocol['envs']} envs x {protocol['steps']} control steps per hand, seed {protocol['seed']}. "
@@ -368,12 +389,12 @@ def plot_table1(table: dict, path: Path) -> Path:
     width = 0.8 / max(len(rows), 1)
     x = np.arange(len(SPLITS))
     for i, (row, summary) in enumerate(rows.items()):
-        values = [summary.get(c, {}).get("deg_per_s", np.nan) for c in SPLITS]
-        errors = [summary.get(c, {}).get("std", 0.0) for c in SPLITS]
+        values = [summary[c][0] if c in summary else np.nan for c in SPLITS]
+        errors = [summary[c][1] if c in summary else 0.0 for c in SPLITS]
         ax.bar(x + (i - (len(rows) - 1) / 2) * width, values, width, yerr=errors, capsize=3, label=row)
     ax.set_xticks(x, [CATEGORY_NAMES[c] for c in SPLITS])
     ax.set_ylabel("cube rotation (deg/s)")
-    seeds = max((e["seeds"] for s in rows.values() for e in s.values()), default=0)
+    seeds = max((s["seeds"] for s in rows.values()), default=0)
     ax.set_title(f"deg/s by category ({table['split_set']} split set, {seeds} seed(s))")
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize=8, ncols=min(len(rows), 4))
@@ -384,54 +405,60 @@ def plot_table1(table: dict, path: Path) -> Path:
 
 
 def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
-    """Fig. 5: zero-shot deg/s against the number of train hands (nested sets, ``size_order``); the
-    run on every train hand is Table 1's (same folder). Writes dataset_size.json and .png."""
+    """Fig. 5: New Graph deg/s against the number of train hands (nested sets, ``size_order``), one
+    budget for every run; the run on every train hand is Table 1's (same folder). Writes
+    dataset_size.json (``points`` per run, ``curves`` row -> hands -> [mean, std] over seeds) and .png."""
     out = Path(config.out)
     split = splits(config)
-    shown = scored(config, split)
+    hands = scored(config, split)["new_graph"]
     order = size_order(split["train"])
     too_many = [n for n in config.sizes if n > len(order)]
     if too_many or not config.sizes:
         raise ExperimentError(f"sizes {too_many or '(none)'}: the split set has {len(order)} train hands")
-    hands = [h for c in ZERO_SHOT for h in shown[c]]
-    jobs = [(n, row, seed) for n in config.sizes for seed in range(config.seeds) for row in config.rows]
+    jobs = [(n, row, seed) for seed in range(config.seeds) for n in sorted(config.sizes) for row in config.rows]
     bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand",
                disable=None if progress else True)
     points = []
     for n, row, seed in jobs:
-        train = order[:n]
-        folder = run_folder(out, row, seed, None if n == len(order) else n)
+        every = n == len(order)
+        train = split["train"] if every else order[:n]
+        folder = run_folder(out, row, seed, None if every else n)
         bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
-        episodes = None if n == len(order) else _episodes_of(Path(config.dataset), train)
-        checkpoint = train_run(config, row, seed, folder, split["train"] if n == len(order) else train, episodes)
+        episodes = None if every else _episodes_of(Path(config.dataset), train)
+        checkpoint = train_run(config, row, seed, folder, train, episodes)
         scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
                                 config.threads, bar)
+        deg, drops = _category_scores(scores, hands)
         points.append({"hands": n, "train_hands": train, "row": row, "seed": seed,
-                       **{c: round(_category_scores(scores, shown[c])[0], 3) for c in ZERO_SHOT}})
+                       "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)})
     bar.close()
-    result = {"config": asdict(config), "order": order, "protocol": config.protocol(), "points": points}
+    curves = {row: {str(n): _mean_std([p["new_graph"] for p in points if p["row"] == row and p["hands"] == n])
+                    for n in sorted(config.sizes)} for row in config.rows}
+    result = {"curves": curves, "points": points, "order": order, "new_graph_hands": hands,
+              "command": _command("dataset-size", config, ["--rows", *config.rows, "--sizes",
+                                                           *map(str, config.sizes)]),
+              "protocol": config.protocol(), "config": asdict(config)}
     write_atomic(out / "dataset_size.json", json.dumps(result, indent=1))
     plot_dataset_size(result, out / "dataset_size.png")
     return result
 
 
 def plot_dataset_size(result: dict, path: Path) -> Path:
-    """Mean zero-shot deg/s (over the three unseen categories) against train hands, one line per row."""
+    """New Graph deg/s against train hands, one line per row, error bars = std over seeds."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    for row in dict.fromkeys(p["row"] for p in result["points"]):
-        sizes = sorted({p["hands"] for p in result["points"] if p["row"] == row})
-        per_seed = [[np.mean([p[c] for c in ZERO_SHOT]) for p in result["points"]
-                     if p["row"] == row and p["hands"] == n] for n in sizes]
-        ax.errorbar(sizes, [np.mean(v) for v in per_seed], yerr=[np.std(v) for v in per_seed], marker="o", capsize=3,
-                    label=row)
+    for row, curve in result["curves"].items():
+        sizes = [int(n) for n in curve]
+        ax.errorbar(sizes, [v[0] for v in curve.values()], yerr=[v[1] for v in curve.values()], marker="o",
+                    capsize=3, label=row)
+    seeds = max(p["seed"] for p in result["points"]) + 1
     ax.set_xlabel("train hands")
-    ax.set_ylabel("zero-shot deg/s (mean of 3 unseen categories)")
-    ax.set_title("Fig. 5 at CPU scale: training-set size")
+    ax.set_ylabel("New Graph deg/s (zero-shot)")
+    ax.set_title(f"Fig. 5 at CPU scale: training-set size ({seeds} seed(s))")
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend()
     fig.tight_layout()
