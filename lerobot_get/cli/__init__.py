@@ -7,10 +7,10 @@ import argparse
 import logging
 import sys
 
-from lerobot_get.cli import bench, demos, evaluate, experiment, expert, hand, sim
+from lerobot_get.cli import bench, demos, evaluate, experiment, expert, hand, policy, sim
 from lerobot_get.hands import HandError
 
-STAGES = (hand, bench, sim, expert, demos, experiment, evaluate)
+STAGES = (hand, bench, sim, expert, demos, policy, experiment, evaluate)
 
 
 def build_parser() -> argparse.ArgumentParser:
