@@ -2,7 +2,8 @@
 
 Pipeline, data flowing one way: ``hand_configs/`` -> ``hands`` -> ``conventions`` / ``session`` -> ``sim``
 -> ``experts`` -> ``datasets`` -> ``policies`` -> ``eval`` / ``robots`` -> ``cli``. A stage never imports
-a later one (``tests/test_layering.py`` checks it). ``conventions`` holds what every later stage shares
+a later one (``tests/test_layering.py`` checks it); below them all, ``paths``, ``errors`` (one base error,
+a subclass per stage) and ``files`` (atomic writes). ``conventions`` holds what every later stage shares
 (16 motor-id slots, control period, action scale, gait clock, demo schema keys); ``session`` the hand a
 robot attached for GET's processors.
 """

@@ -145,3 +145,80 @@ def test_broken_pipe_is_quiet():
     script = Path(sys.executable).parent / "lerobot-get"
     out = subprocess.run(f"'{script}' hand show all --json | head -1", shell=True, capture_output=True, text=True)
     assert out.stdout.startswith('{"id": "001"') and "error" not in out.stderr
+
+
+def test_one_package_error_with_a_subclass_per_stage():
+    import lerobot_get.hands
+    import lerobot_get.hands.errors
+    from lerobot_get import errors
+    from lerobot_get.datasets.embodiments import DemoError
+
+    stages = (errors.HandError, errors.SimError, errors.ExpertError, errors.DemoError, errors.RobotError)
+    assert issubclass(errors.LerobotGetError, ValueError)
+    assert all(issubclass(e, errors.LerobotGetError) and e is not errors.LerobotGetError for e in stages)
+    assert lerobot_get.hands.HandError is lerobot_get.hands.errors.HandError is errors.HandError
+    assert DemoError is errors.DemoError and not issubclass(DemoError, errors.HandError)
+
+
+def test_the_shared_file_helpers_live_at_the_base():
+    import importlib.util
+
+    import lerobot_get.files
+
+    assert callable(lerobot_get.files.write_atomic)
+    assert importlib.util.find_spec("lerobot_get.hands.files") is None  # one place, below every stage
+
+
+@pytest.mark.parametrize("error", ["HandError", "SimError", "ExpertError", "DemoError", "RobotError",
+                                   "LerobotGetError"])
+def test_the_cli_prints_any_stage_error_on_one_line(capsys, monkeypatch, error):
+    from lerobot_get import errors
+    from lerobot_get.cli import bench
+
+    def fails(args):
+        raise getattr(errors, error)("what went wrong")
+
+    monkeypatch.setattr(bench, "cmd_bench_sim", fails)
+    assert main(["bench", "sim"]) == 2
+    assert capsys.readouterr().err == "lerobot-get: error: what went wrong\n"
+
+
+POLICY_BENCH = {  # the shape of bench_policy's result, small
+    "device": "cpu", "cpu_flags": ["avx2"], "native_bf16": False, "torch_threads": 2,
+    "peak_gflops": {"fp32": {"2048x2048x2048": 100.0}, "bf16": {"2048x2048x2048": 20.0}},
+    "best_native_peak_gflops": 100.0,
+    "presets": {p: {"precision": "fp32", "batch_size": 8, "train_samples_per_s": 900.0,
+                    "train_samples_per_s_fp32": 900.0, "train_samples_per_s_bf16": 300.0, "parameters": 1000,
+                    "reference_samples_per_s": 450.0, "speedup_vs_reference": 2.0, "train_gflop_per_sample": 0.01,
+                    "train_gflops": 9.0, "select_action_ms_p50": 1.5, "select_action_ms_p99": 2.5,
+                    "fraction_of_peak": 0.09} for p in ("paper", "small")},
+    "end_to_end": {"dataset": "synthetic (20000 frames)", "preset": "small",
+                   "runs": [{"batch_size": 64, "data_s": 0.01, "updt_s": 0.02, "data_over_updt": 0.5,
+                             "samples_per_s": 2000.0, "fraction_of_model_only": 0.667}]},
+}
+
+
+@pytest.mark.parametrize("which", ["sim", "policy"])
+def test_both_benchmarks_print_json_with_json_and_a_summary_without(capsys, monkeypatch, which):
+    import lerobot_get.policies.get.bench as policy_bench
+    import lerobot_get.sim.bench as sim_bench
+
+    sim_result = {"hand": "139", "physics": "fast", "load": "cube held in grasp-cache grasps", "contacts": 7,
+                  "raw_steps_per_s": 5000.0, "substeps": 5,
+                  "runs": [{"envs": 1, "threads": 1, "control_steps_per_s": 900.0, "ratio": 0.9}]}
+
+    def noisy(result):
+        def bench(*args, **kwargs):
+            print("a library talking on stdout")
+            return result
+        return bench
+
+    monkeypatch.setattr(sim_bench, "bench_sim", noisy(sim_result))
+    monkeypatch.setattr(policy_bench, "bench_policy", noisy(POLICY_BENCH))
+    expected = sim_result if which == "sim" else POLICY_BENCH
+    assert main(["bench", which, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out) == expected  # stdout is the result alone
+    assert main(["bench", which]) == 0
+    out = capsys.readouterr().out
+    assert "a library talking" not in out and "{" not in out
+    assert ("control steps/s" in out) if which == "sim" else ("select_action p50 1.50 ms" in out)

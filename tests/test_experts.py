@@ -15,11 +15,12 @@ import torch
 
 from lerobot_get.cli import main
 from lerobot_get.conventions import ACTION_SCALE
+from lerobot_get.errors import ExpertError
 from lerobot_get.experts.farm import farm, parse_shard
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.experts.vec_env import RotationVecEnv
-from lerobot_get.hands import HandError, get_hand
+from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.sim.task import CubeRotation, TaskConfig
 
@@ -58,9 +59,9 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     with pytest.raises(FileExistsError, match="pass --resume"):
         train_expert(hand, out, seed=1, iterations=4, config=ExpertConfig(**TINY), progress=False)
     saved = torch.load(out / "checkpoint.pt", weights_only=False)
-    with pytest.raises(HandError, match="holds a run of"):
+    with pytest.raises(ExpertError, match="holds a run of"):
         train_expert(hand, out, seed=2, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
-    with pytest.raises(HandError, match="holds a run of"):  # another reward is another experiment
+    with pytest.raises(ExpertError, match="holds a run of"):  # another reward is another experiment
         train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY, task=TaskConfig()),
                      progress=False)
     (out / "progress.json").unlink()  # only a mirror: the checkpoint carries the run's state
@@ -80,7 +81,7 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     policy = ExpertPolicy.load(out / "policy.pt", 3, hand)
     action = policy(np.zeros((3, json.loads((out / "manifest.json").read_text())["obs_dim"])))
     assert action.shape == (3, 11) and (np.abs(action) <= 1).all()
-    with pytest.raises(HandError, match="was trained on hand 139"):
+    with pytest.raises(ExpertError, match="was trained on hand 139"):
         ExpertPolicy.load(out / "policy.pt", 3, get_hand("001"))
 
     assert main(["eval", "--hand", "139", "--policy", str(out), "--envs", "3", "--steps", "8", "--json"]) == 0
@@ -156,7 +157,7 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
     farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
     assert json.loads((tmp_path / "farm-0-of-1.json").read_text()) == [earlier] + unshipped  # earlier hands stay
     (tmp_path / "farm-0-of-1.json").write_text("{not json")
-    with pytest.raises(HandError, match="farm-0-of-1.json is not a farm summary"):
+    with pytest.raises(ExpertError, match="farm-0-of-1.json is not a farm summary"):
         farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
 
 
@@ -180,7 +181,7 @@ def test_farm_screen_gives_the_rest_of_the_budget_to_the_best_seed_only(tmp_path
 
 @pytest.mark.parametrize("text", ["1", "2/2", "a/b", "-1/3", "0/0"])
 def test_bad_shards(text):
-    with pytest.raises(HandError, match="--shard"):
+    with pytest.raises(ExpertError, match="--shard"):
         parse_shard(text)
 
 
@@ -228,3 +229,29 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
     (tmp_path / "progress.json").write_text(json.dumps({"identity": {"hand": "022", "seed": 1}, "curve": [point] * 3}))
     label, curve = read_curve(tmp_path)  # a run extended past its manifest, paused before its new one
     assert len(curve) == 3 and label == "hand 022 seed 1, yaw clip 0.5, pose -0.03"
+
+
+def test_expert_config_checks_its_values():
+    ExpertConfig(**TINY)  # the tiny trainings' settings pass
+    for bad, message in [({"num_envs": 0}, "--envs and --iterations must be >= 1 and --minutes > 0, got envs 0"),
+                         ({"threads": 0}, "--seed must be >= 0 and --threads >= 1, got threads 0"),
+                         ({"steps_per_env": 0}, "steps_per_env must be >= 1, got 0"),
+                         ({"eval_steps": 3}, "eval_steps must be >= 4, got 3"),
+                         ({"actor_hidden": ()}, "actor_hidden must be a non-empty list"),
+                         ({"gamma": 1.5}, r"gamma must be in \[0, 1\], got 1.5"),
+                         ({"learning_rate": 0.0}, "learning_rate must be > 0")]:
+        with pytest.raises(ValueError, match=message):
+            ExpertConfig(**bad)
+
+
+def test_expert_cli_checks_the_run_flags_and_the_config_one_line_each(capsys):
+    for argv, message in [(["--iterations", "0"], "--envs and --iterations must be >= 1 and --minutes > 0, "
+                                                  "got iterations 0"),
+                          (["--minutes", "0"], "got iterations 700, minutes 0.0"),
+                          (["--seed", "-1"], "--seed must be >= 0 and --threads >= 1, got seed -1"),
+                          (["--envs", "-3"], "got envs -3")]:
+        assert main(["expert", "train", "--hand", "139", *argv]) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("lerobot-get: error: ") and message in err and len(err.splitlines()) == 1
+    assert main(["expert", "farm", "--hands", "139", "--threads", "0"]) == 2
+    assert "--threads >= 1, got threads 0" in capsys.readouterr().err

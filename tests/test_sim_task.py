@@ -278,7 +278,7 @@ def test_grasp_cache_is_made_once_and_reused(user_home):
 
 
 def test_hand_without_grasps_is_a_clear_error():
-    from lerobot_get.hands.errors import HandError
+    from lerobot_get.errors import SimError
 
-    with pytest.raises(HandError, match="hand 139: no stable grasp found for cube scale 0.9 in 1 attempts"):
+    with pytest.raises(SimError, match="hand 139: no stable grasp found for cube scale 0.9 in 1 attempts"):
         generate_grasps(get_hand("139"), search=GraspSearch(attempts=1, noise=0.0, closure=-1.0), progress=False)

@@ -118,6 +118,6 @@ def test_scalars_where_lists_belong(tmp_path, user_home, capsys, text, message):
 def test_empty_description_falls_back_and_files_are_readable(tmp_path, user_home):
     hand, target = add_user_hand(write(tmp_path, "d.yaml", "name: d\ndescription:\nremoved_joints: [3]\n"))
     assert hand.description == "user hand from d.yaml"
-    from lerobot_get.hands.files import umask
+    from lerobot_get.files import umask
 
     assert target.stat().st_mode & 0o777 == 0o777 & ~umask()  # not mkdtemp's private 0700

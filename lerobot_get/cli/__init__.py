@@ -8,7 +8,7 @@ import logging
 import sys
 
 from lerobot_get.cli import bench, demos, evaluate, experiment, expert, hand, policy, sim
-from lerobot_get.hands import HandError
+from lerobot_get.errors import LerobotGetError
 
 STAGES = (hand, bench, sim, expert, demos, policy, experiment, evaluate)
 
@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     logging.getLogger("lerobot.utils.import_utils").setLevel(logging.ERROR)
     try:
         args.func(args)
-    except HandError as e:
+    except LerobotGetError as e:  # every stage's error (HandError, ExpertError, DemoError, ...)
         print(f"lerobot-get: error: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt as e:  # an expert training checkpoints before it raises TrainingPaused

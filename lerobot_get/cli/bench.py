@@ -1,18 +1,23 @@
-"""``lerobot-get bench``: benchmarks that print JSON (simulator, GET policy)."""
+"""``lerobot-get bench``: benchmarks (simulator, GET policy); each prints a summary, or its result as one
+JSON object with ``--json``."""
 
 from __future__ import annotations
 
+import argparse
+import contextlib
 import json
+import sys
 
-from lerobot_get.hands import HandError
+from lerobot_get.errors import LerobotGetError, SimError
 
 
 def cmd_bench_sim(args) -> None:
     from lerobot_get.sim.bench import bench_sim
 
     if min(args.envs) < 1 or args.seconds <= 0:
-        raise HandError(f"--envs must be >= 1 and --seconds > 0, got envs {args.envs}, seconds {args.seconds}")
-    result = bench_sim(args.hand, envs=tuple(args.envs), seconds=args.seconds, physics=args.physics)
+        raise SimError(f"--envs must be >= 1 and --seconds > 0, got envs {args.envs}, seconds {args.seconds}")
+    with contextlib.redirect_stdout(sys.stderr):  # stdout is the result alone
+        result = bench_sim(args.hand, envs=tuple(args.envs), seconds=args.seconds, physics=args.physics)
     if args.json:
         print(json.dumps(result))
         return
@@ -29,10 +34,11 @@ def cmd_bench_policy(args) -> None:
     from lerobot_get.policies.get.bench import bench_policy
 
     if args.seconds <= 0 or args.batch_size < 1:
-        raise HandError(f"--seconds must be > 0 and --batch-size >= 1, got {args.seconds}, {args.batch_size}")
+        raise LerobotGetError(f"--seconds must be > 0 and --batch-size >= 1, got {args.seconds}, {args.batch_size}")
     if args.threads:
         torch.set_num_threads(args.threads)
-    result = bench_policy(seconds=args.seconds, batch_size=args.batch_size, dataset=args.dataset)
+    with contextlib.redirect_stdout(sys.stderr):  # LeRobot's dataset loading prints; stdout is the result alone
+        result = bench_policy(seconds=args.seconds, batch_size=args.batch_size, dataset=args.dataset)
     if args.json:
         print(json.dumps(result))
         return
@@ -53,21 +59,22 @@ def cmd_bench_policy(args) -> None:
 
 
 def add_parser(sub) -> None:
-    bench = sub.add_parser("bench", help="benchmarks that print JSON")
+    bench = sub.add_parser("bench", help="benchmarks: a summary, or JSON with --json")
     bs = bench.add_subparsers(dest="command", required=True)
-    p = bs.add_parser("sim", help="batched control steps/s vs the raw single-thread mj_step rate")
+    output = argparse.ArgumentParser(add_help=False)  # what every benchmark takes
+    output.add_argument("--json", action="store_true", help="print the whole result as one JSON object")
+    p = bs.add_parser("sim", parents=[output], help="batched control steps/s vs the raw single-thread mj_step rate")
     p.add_argument("--hand", default="001")
     p.add_argument("--envs", type=int, nargs="+", default=[1, 64, 256, 1024])
     p.add_argument("--seconds", type=float, default=2.0, help="measuring time per configuration")
     p.add_argument("--physics", choices=["fast", "strict"], default="fast")
-    p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_sim)
 
-    p = bs.add_parser("policy", help="GET training vs matmul peak and a reference, the lerobot-train data path, "
-                                     "select_action latency")
+    p = bs.add_parser("policy", parents=[output],
+                      help="GET training vs matmul peak and a reference, the lerobot-train data path, "
+                           "select_action latency")
     p.add_argument("--seconds", type=float, default=10.0, help="per measurement")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--threads", type=int, help="torch threads (default: torch's)")
     p.add_argument("--dataset", help="a demo dataset for the end-to-end loop (default: a synthetic one, 20k frames)")
-    p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_bench_policy)

@@ -5,23 +5,25 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from lerobot_get.cli.common import hand_ids
-from lerobot_get.hands import HandError, get_hand
+from lerobot_get.cli.common import config_errors, hand_ids
+from lerobot_get.errors import DemoError
+from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 
 def cmd_demos_collect(args) -> None:
     from lerobot_get.datasets.collect import CollectConfig, collect, file_sha256
 
-    config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
-                           action_noise=args.action_noise)
+    with config_errors():  # CollectConfig checks --hours, --envs, --seed, --threads, --action-noise
+        config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
+                               action_noise=args.action_noise)
     hands = [get_hand(i) for i in hand_ids(args.hands)]
     experts = {}
     for hand in hands:
         path = Path(args.experts) / hand.id / "policy.pt"
         if not path.exists():
             have = sorted(p.parent.name for p in Path(args.experts).glob("*/policy.pt"))
-            raise HandError(f"no expert for hand {hand.id}: {path} is missing "
+            raise DemoError(f"no expert for hand {hand.id}: {path} is missing "
                             f"(experts in {args.experts}: {', '.join(have) or 'none'})")
         experts[hand.id] = path
     actor = actor_id = None
@@ -30,7 +32,7 @@ def cmd_demos_collect(args) -> None:
 
         weights = Path(args.student) / "model.safetensors"
         if not weights.exists():
-            raise HandError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
+            raise DemoError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
         actor_id = file_sha256(weights)
         actor = lambda task: CheckpointPolicy(task, args.student)  # noqa: E731
     summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,

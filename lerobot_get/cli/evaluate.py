@@ -6,7 +6,8 @@ import json
 import os
 from pathlib import Path
 
-from lerobot_get.hands import HandError, get_hand
+from lerobot_get.errors import LerobotGetError
+from lerobot_get.hands import get_hand
 
 
 def cmd_eval(args) -> None:
@@ -14,17 +15,17 @@ def cmd_eval(args) -> None:
     from lerobot_get.sim.evaluate import evaluate
 
     if args.envs < 1 or args.steps <= 3 or args.seed < 0 or args.threads < 1:
-        raise HandError(f"--envs must be >= 1, --steps > 3, --seed >= 0 and --threads >= 1, got envs {args.envs}, "
-                        f"steps {args.steps}, seed {args.seed}, threads {args.threads}")
+        raise LerobotGetError(f"--envs must be >= 1, --steps > 3, --seed >= 0 and --threads >= 1, "
+                              f"got envs {args.envs}, steps {args.steps}, seed {args.seed}, threads {args.threads}")
     hand = get_hand(args.hand)
     if args.gif:
         gif = Path(args.gif)
         if gif.suffix.lower() != ".gif" or gif.is_dir():
-            raise HandError(f"--gif must name a .gif file, got {args.gif!r}")
+            raise LerobotGetError(f"--gif must name a .gif file, got {args.gif!r}")
         folder = gif.resolve().parent
         nearest = next(p for p in (folder, *folder.parents) if p.exists())  # made on write if missing
         if not (nearest.is_dir() and os.access(nearest, os.W_OK)):
-            raise HandError(f"--gif {args.gif!r}: cannot write to folder {folder}")
+            raise LerobotGetError(f"--gif {args.gif!r}: cannot write to folder {folder}")
     frames = [] if args.gif else None
     result = evaluate(hand, policy_factory(args.policy), envs=args.envs, steps=args.steps, seed=args.seed,
                       physics=args.physics, threads=args.threads, progress=not args.json, frames=frames)

@@ -5,14 +5,16 @@ from __future__ import annotations
 import argparse
 import json
 
-from lerobot_get.hands import HandError
+from lerobot_get.cli.common import config_errors
+from lerobot_get.errors import LerobotGetError
 
 
 def cmd_experiment_fk_only(args) -> None:
     from lerobot_get.eval.fk_only import MODELS, PAPER_MM, fk_only
 
     if args.seeds < 1 or args.minutes <= 0:
-        raise HandError(f"--seeds must be >= 1 and --minutes > 0, got seeds {args.seeds}, minutes {args.minutes}")
+        raise LerobotGetError(f"--seeds must be >= 1 and --minutes > 0, got seeds {args.seeds}, "
+                              f"minutes {args.minutes}")
     if args.dataset:
         from lerobot_get.datasets.embodiments import check_dataset
 
@@ -36,10 +38,8 @@ def _experiment_config(args, **extra):
     given = {k: getattr(args, k) for k in ("dataset", "out", "rows", "seeds", "split_set", "preset", "steps",
                                            "batch_size",
                                            "lr", "envs", "eval_steps", "threads", "hands_per_category")}
-    try:  # flags left out take the config's defaults: one place for them
+    with config_errors():  # flags left out take the config's defaults: one place for them
         return ExperimentConfig(**{k: v for k, v in given.items() if v is not None}, **extra)
-    except ValueError as e:
-        raise HandError(str(e)) from None
 
 
 def cmd_experiment_table1(args) -> None:
@@ -74,15 +74,13 @@ def cmd_experiment_zero_shot(args) -> None:
     for item in args.policy:
         name, sep, path = item.partition("=")
         if not sep or not name or not path:
-            raise HandError(f"--policy {item!r}: expected NAME=CHECKPOINT, e.g. GET=checkpoints/policies/get")
+            raise LerobotGetError(f"--policy {item!r}: expected NAME=CHECKPOINT, e.g. GET=checkpoints/policies/get")
         policies[name] = path
     if args.hands_per_category is not None and args.hands_per_category < 1:
-        raise HandError(f"--hands-per-category must be >= 1, got {args.hands_per_category}")
-    try:
+        raise LerobotGetError(f"--hands-per-category must be >= 1, got {args.hands_per_category}")
+    with config_errors():
         table = zero_shot(policies, args.out, args.split_set, args.hands_per_category, args.envs, args.eval_steps,
                           args.threads, progress=not args.json)
-    except ValueError as e:
-        raise HandError(str(e)) from None
     if args.json:
         print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
         return

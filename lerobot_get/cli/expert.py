@@ -6,21 +6,24 @@ import argparse
 import json
 from pathlib import Path
 
-from lerobot_get.cli.common import hand_ids
-from lerobot_get.hands import HandError, get_hand
+from lerobot_get.cli.common import config_errors, hand_ids
+from lerobot_get.errors import ExpertError
+from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 
 def _expert_config(args):
-    from lerobot_get.experts.train import ExpertConfig
+    """The flags of a training: the run's own here (--seed, --iterations, --minutes), the config's
+    (--envs, --threads) checked by ExpertConfig itself."""
+    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig
 
-    if getattr(args, "seed", 0) < 0 or args.threads < 1:
-        raise HandError(f"--seed must be >= 0 and --threads >= 1, got seed {getattr(args, 'seed', 0)}, "
-                        f"threads {args.threads}")
-    if args.envs < 1 or args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
-        raise HandError(f"--envs and --iterations must be >= 1 and --minutes > 0, got envs {args.envs}, "
-                        f"iterations {args.iterations}, minutes {args.minutes}")
-    return ExpertConfig(num_envs=args.envs, threads=args.threads)
+    seed = getattr(args, "seed", 0)  # farm has --seeds, all >= 0
+    if seed < 0:
+        raise ExpertError(f"{SEED_RULE}, got seed {seed}")
+    if args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
+        raise ExpertError(f"{COUNTS_RULE}, got iterations {args.iterations}, minutes {args.minutes}")
+    with config_errors():
+        return ExpertConfig(num_envs=args.envs, threads=args.threads)
 
 
 def cmd_expert_train(args) -> None:
@@ -33,7 +36,7 @@ def cmd_expert_train(args) -> None:
         manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
                                 resume=args.resume, config=config, progress=not args.json)
     except (FileExistsError, FileNotFoundError) as e:
-        raise HandError(str(e)) from None
+        raise ExpertError(str(e)) from None
     if args.json:
         print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
         return
@@ -49,9 +52,9 @@ def cmd_expert_farm(args) -> None:
 
     shard = parse_shard(args.shard)
     if args.seeds < 1:
-        raise HandError(f"--seeds must be >= 1, got {args.seeds}")
+        raise ExpertError(f"--seeds must be >= 1, got {args.seeds}")
     if args.screen is not None and args.screen < 1:
-        raise HandError(f"--screen must be >= 1 iteration, got {args.screen}")
+        raise ExpertError(f"--screen must be >= 1 iteration, got {args.screen}")
     config = _expert_config(args)
     summaries = farm(hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
                      minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen)
@@ -67,7 +70,7 @@ def cmd_expert_plot(args) -> None:
     from lerobot_get.experts.plot import plot_curves
 
     if Path(args.out).suffix.lower() != ".png":
-        raise HandError(f"--out must name a .png file, got {args.out!r}")
+        raise ExpertError(f"--out must name a .png file, got {args.out!r}")
     print(f"wrote {plot_curves([Path(r) for r in args.runs], Path(args.out))}")
 
 

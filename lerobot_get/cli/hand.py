@@ -6,8 +6,9 @@ import json
 from pathlib import Path
 
 from lerobot_get.cli.common import hand_ids
+from lerobot_get.errors import RobotError
+from lerobot_get.files import write_atomic
 from lerobot_get.hands import HandError, all_ids, get_hand, split_ids
-from lerobot_get.hands.files import write_atomic
 
 
 def _summary(hand_id: str) -> dict:
@@ -155,7 +156,7 @@ def cmd_hand_check(args) -> None:
     try:
         report = check_hand(args.port, hand, args.baudrate)
     except ConnectionError as e:
-        raise HandError(str(e)) from None
+        raise RobotError(str(e)) from None
     if args.json:
         print(json.dumps(report))
         return

@@ -31,8 +31,8 @@ from lerobot_get.datasets.embodiments import (
 from lerobot_get.datasets.merge import merge_demos
 from lerobot_get.datasets.schema import FEATURES, empty_frames
 from lerobot_get.experts.policy import ExpertPolicy
+from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, hand_code
-from lerobot_get.hands.files import write_atomic
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 

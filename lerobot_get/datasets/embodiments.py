@@ -23,17 +23,14 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from lerobot_get.datasets.schema import schema_problems
+from lerobot_get.errors import DemoError
+from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, HandError, hand_code
-from lerobot_get.hands.files import write_atomic
 from lerobot_get.hands.urdf import urdf_text
 
 EMBODIMENTS_FILE = "meta/embodiments.json"
 TASKS_FILE = "meta/tasks.parquet"
 FORMAT = 1
-
-
-class DemoError(HandError):
-    """A demo dataset that cannot be used as one; the message names the file and the problem."""
 
 
 @dataclass

@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 from lerobot_get.conventions import from_slots, slot_index
-from lerobot_get.hands import HandError
+from lerobot_get.errors import ExpertError, LerobotGetError
 from lerobot_get.policies.get.processor_get import schema_frame
 from lerobot_get.sim.evaluate import BASELINES
 from lerobot_get.sim.task import CubeRotation
@@ -27,7 +27,7 @@ class CheckpointPolicy:
             with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints where it loads from; stdout may be --json
                 self.policy = GETPolicy.from_pretrained(str(path))
         except (OSError, ValueError, FileNotFoundError) as e:
-            raise HandError(f"GET checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
+            raise LerobotGetError(f"GET checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
         self.policy.eval()
         self.env = env
         self.slots = slot_index(env.hand)
@@ -51,13 +51,13 @@ def policy_factory(spec: str):
     if spec.startswith("get:"):
         path = Path(spec.removeprefix("get:"))
         if not (path / "config.json").exists():
-            raise HandError(f"--policy {spec!r}: {path} is not a LeRobot checkpoint folder (no config.json)")
+            raise LerobotGetError(f"--policy {spec!r}: {path} is not a LeRobot checkpoint folder (no config.json)")
         return lambda env: CheckpointPolicy(env, path)
     from lerobot_get.experts.policy import ExpertPolicy, resolve_expert
 
     try:
         path = resolve_expert(spec)
-    except HandError as e:
-        raise HandError(f"unknown --policy {spec!r}: {e} "
-                        f"(use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
+    except ExpertError as e:
+        raise ExpertError(f"unknown --policy {spec!r}: {e} "
+                          f"(use {', '.join(BASELINES)}, expert:ID or a checkpoint path)") from None
     return lambda env: ExpertPolicy.load(path, env.num_envs, env.hand)

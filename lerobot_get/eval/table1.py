@@ -29,9 +29,10 @@ import numpy as np
 from tqdm import tqdm
 
 from lerobot_get.datasets.embodiments import check_dataset
+from lerobot_get.errors import LerobotGetError
 from lerobot_get.experts.policy import list_experts
-from lerobot_get.hands import SPLITS, HandError, get_hand, split_set, split_set_names
-from lerobot_get.hands.files import write_atomic
+from lerobot_get.files import write_atomic
+from lerobot_get.hands import SPLITS, get_hand, split_set, split_set_names
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
 
@@ -51,7 +52,7 @@ PAPER = {"RL experts": {"train": 16.50},
 PAPER_SIZE_ORDER = ("127", "009", "121", "023", "131", "154", "002", "169", "103", "123")
 
 
-class ExperimentError(HandError):
+class ExperimentError(LerobotGetError):
     """An experiment that cannot start or go on (bad settings, a failed training run)."""
 
 

@@ -13,19 +13,19 @@ import json
 import shutil
 from pathlib import Path
 
+from lerobot_get.errors import ExpertError
 from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
+from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, get_hand
-from lerobot_get.hands.errors import HandError
-from lerobot_get.hands.files import write_atomic
 
 
 def parse_shard(text: str) -> tuple[int, int]:
     try:
         i, n = (int(x) for x in text.split("/"))
     except ValueError:
-        raise HandError(f"--shard must look like i/n (e.g. 0/4), got {text!r}") from None
+        raise ExpertError(f"--shard must look like i/n (e.g. 0/4), got {text!r}") from None
     if n < 1 or not 0 <= i < n:
-        raise HandError(f"--shard {text!r}: need 0 <= i < n")
+        raise ExpertError(f"--shard {text!r}: need 0 <= i < n")
     return i, n
 
 
@@ -105,8 +105,8 @@ def _read_summaries(path: Path) -> dict[str, dict]:
     try:
         return {s["hand"]: s for s in json.loads(path.read_text())}
     except (ValueError, TypeError, KeyError):
-        raise HandError(f"{path} is not a farm summary (a JSON list of per-hand entries); "
-                        "move it away to start a new one") from None
+        raise ExpertError(f"{path} is not a farm summary (a JSON list of per-hand entries); "
+                          "move it away to start a new one") from None
 
 
 def _replace_folder(target: Path, policy: Path, manifest: dict) -> None:

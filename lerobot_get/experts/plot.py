@@ -12,9 +12,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from lerobot_get.errors import ExpertError  # noqa: E402
 from lerobot_get.experts.train import PASS_DEG_PER_S  # noqa: E402
-from lerobot_get.hands.errors import HandError  # noqa: E402
-from lerobot_get.hands.files import write_atomic  # noqa: E402
+from lerobot_get.files import write_atomic  # noqa: E402
 from lerobot_get.sim.task import RewardWeights  # noqa: E402
 
 _TERM_NAMES = {"yaw_rate_clip": "yaw clip"}
@@ -33,7 +33,7 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     found = {name: json.loads((run / name).read_text()) for name in ("manifest.json", "progress.json")
              if (run / name).exists()}
     if not found:
-        raise HandError(f"{run} is not an expert run folder (no manifest.json or progress.json)")
+        raise ExpertError(f"{run} is not an expert run folder (no manifest.json or progress.json)")
     data = max(found.values(), key=lambda d: len(d["curve"]))
     who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
     reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")

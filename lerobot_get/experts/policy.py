@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from lerobot_get.hands.errors import HandError
+from lerobot_get.errors import ExpertError
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -33,12 +33,13 @@ class ExpertPolicy:
         if hand is not None and manifest.exists():
             trained = json.loads(manifest.read_text())
             if trained.get("joint_names") != hand.joint_names:
-                raise HandError(f"expert {path} was trained on hand {trained.get('hand')} "
-                                f"(joints {trained.get('joint_names')}); hand {hand.id} has joints {hand.joint_names}")
+                raise ExpertError(f"expert {path} was trained on hand {trained.get('hand')} "
+                                  f"(joints {trained.get('joint_names')}); "
+                                  f"hand {hand.id} has joints {hand.joint_names}")
         try:
             module = torch.jit.load(str(path), map_location="cpu")
         except (RuntimeError, ValueError, OSError) as e:
-            raise HandError(f"expert checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
+            raise ExpertError(f"expert checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
         return cls(module, num_envs)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
@@ -46,8 +47,8 @@ class ExpertPolicy:
             try:
                 action = self.module(torch.as_tensor(obs, dtype=torch.float32))
             except RuntimeError as e:  # e.g. an expert of another hand: wrong observation size
-                raise HandError(f"expert cannot act on observations of shape {tuple(obs.shape)}: "
-                                f"{str(e).splitlines()[0]}") from None
+                raise ExpertError(f"expert cannot act on observations of shape {tuple(obs.shape)}: "
+                                  f"{str(e).splitlines()[0]}") from None
         return np.clip(action.numpy(), -1.0, 1.0)
 
 
@@ -65,14 +66,14 @@ def resolve_expert(spec: str) -> Path:
         path = SHIPPED_EXPERTS / spec.removeprefix("expert:") / "policy.pt"
         if not path.exists():
             shipped = sorted(p.name for p in SHIPPED_EXPERTS.glob("*") if (p / "policy.pt").exists())
-            raise HandError(f"no shipped expert for hand {spec.removeprefix('expert:')!r} "
-                            f"(shipped: {', '.join(shipped) or 'none'})")
+            raise ExpertError(f"no shipped expert for hand {spec.removeprefix('expert:')!r} "
+                              f"(shipped: {', '.join(shipped) or 'none'})")
         return path
     path = Path(spec)
     if path.is_dir():
         path = path / "policy.pt"
     if not path.exists():
-        raise HandError(f"expert checkpoint {path} does not exist")
+        raise ExpertError(f"expert checkpoint {path} does not exist")
     return path
 
 
@@ -88,10 +89,11 @@ def list_experts(root: Path = SHIPPED_EXPERTS) -> list[dict]:
                    "time_to_bar_s": None if m["time_to_12_deg_s"] is None else float(m["time_to_12_deg_s"]),
                    "checkpoint": str(path.with_name("policy.pt"))}
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
-            raise HandError(f"{path} is not a valid expert manifest: {type(e).__name__}: {e}") from None
+            raise ExpertError(f"{path} is not a valid expert manifest: {type(e).__name__}: {e}") from None
         if row["hand"] != path.parent.name:
-            raise HandError(f"{path} is the manifest of hand {row['hand']!r}, but sits in folder {path.parent.name!r}")
+            raise ExpertError(f"{path} is the manifest of hand {row['hand']!r}, "
+                              f"but sits in folder {path.parent.name!r}")
         if not Path(row["checkpoint"]).exists():
-            raise HandError(f"{path}: its checkpoint {row['checkpoint']} is missing")
+            raise ExpertError(f"{path}: its checkpoint {row['checkpoint']} is missing")
         rows.append(row)
     return rows

@@ -1,6 +1,8 @@
 """One resumable PPO training of a per-hand expert with rsl-rl's ``OnPolicyRunner``.
 
-The runner's ``learn()`` runs once; its per-iteration save hook is where we show progress (training
+:class:`ExpertTraining` holds one run (load / learn / save / finish, as the runner splits them);
+:func:`train_expert` runs it. The runner's ``learn()`` runs once; its per-iteration save hook
+(``ExpertTraining.on_iteration``) is where we show progress (training
 yaw rate), evaluate the deterministic policy on a quick version of the metric (the learning curve),
 and checkpoint every few minutes, so a crash loses at most one checkpoint interval (SIGINT/SIGTERM:
 one iteration, see :class:`TrainingPaused`). rsl-rl's own console report goes to ``train.log``; its
@@ -25,10 +27,10 @@ import torch
 from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
+from lerobot_get.errors import ExpertError
 from lerobot_get.experts.policy import ExpertPolicy, export_policy
 from lerobot_get.experts.vec_env import RotationVecEnv
-from lerobot_get.hands.errors import HandError
-from lerobot_get.hands.files import write_atomic
+from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
@@ -39,6 +41,10 @@ PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 # flings the cube passes GET-Zero's bar alone (README: hand 006 seed 0, "31 deg/s" at 13 drops/min).
 MAX_DROPS_PER_MIN = 2.0
 BAR = f">= {PASS_DEG_PER_S:g} deg/s, <= {MAX_DROPS_PER_MIN:g} drops/min"  # how messages name it
+# The rules of a training's flags, as messages state them (ExpertConfig checks --envs and --threads,
+# the CLI the run's own --seed, --iterations and --minutes).
+COUNTS_RULE = "--envs and --iterations must be >= 1 and --minutes > 0"
+SEED_RULE = "--seed must be >= 0 and --threads >= 1"
 
 
 def meets_bar(score: dict) -> bool:
@@ -79,6 +85,26 @@ class ExpertConfig:
     final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
     final_eval_steps: int = 500
     task: TaskConfig = field(default_factory=expert_task)
+
+    def __post_init__(self):
+        """One-line ValueErrors; the fields the CLI sets (--envs, --threads) are named by their flags."""
+        if self.num_envs < 1:
+            raise ValueError(f"{COUNTS_RULE}, got envs {self.num_envs}")
+        if self.threads < 1:
+            raise ValueError(f"{SEED_RULE}, got threads {self.threads}")
+        v = vars(self)
+        bad = [f"{name} must be >= {low}, got {v[name]}" for name, low in (
+            ("steps_per_env", 1), ("epochs", 1), ("mini_batches", 1), ("eval_envs", 1), ("final_eval_envs", 1),
+            ("eval_steps", 4), ("final_eval_steps", 4),  # the metric needs more than 3 steps
+            ("entropy_coef", 0), ("checkpoint_minutes", 0), ("eval_minutes", 0)) if not v[name] >= low]
+        bad += [f"{name} must be > 0, got {v[name]}" for name in ("init_std", "learning_rate", "desired_kl")
+                if not v[name] > 0]
+        bad += [f"{name} must be in [0, 1], got {v[name]}" for name in ("gamma", "lam")
+                if not 0 <= v[name] <= 1]
+        bad += [f"{name} must be a non-empty list of layer sizes >= 1, got {v[name]!r}"
+                for name in ("actor_hidden", "critic_hidden") if not v[name] or min(v[name]) < 1]
+        if bad:
+            raise ValueError(f"ExpertConfig: {'; '.join(bad)}")
 
     def rsl_rl(self) -> dict:
         """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
@@ -150,7 +176,8 @@ def _stop_requests():
 
 
 class _HookedRunner(OnPolicyRunner):
-    """rsl-rl's runner, its periodic ``save()`` (every iteration here) calling our between-iteration work."""
+    """rsl-rl's runner, its periodic ``save()`` (every iteration here) calling our between-iteration work
+    (``ExpertTraining.on_iteration``); ``write_checkpoint`` is rsl-rl's own save."""
 
     hook = None
 
@@ -161,6 +188,178 @@ class _HookedRunner(OnPolicyRunner):
         super().save(path, infos)
 
 
+class ExpertTraining:
+    """One expert's PPO training in a run folder, split as rsl-rl's ``OnPolicyRunner`` is.
+
+    ``load()`` resumes from ``checkpoint.pt``; ``learn(iterations, minutes)`` trains, calling
+    ``on_iteration()`` between iterations (progress, ``quick_eval()`` for the learning curve, ``save()``
+    every few minutes, the wall-time deadline, SIGINT/SIGTERM); ``finish()`` checkpoints, exports
+    ``policy.pt``, scores it with the paper's protocol and writes ``manifest.json``; ``close()`` frees
+    the simulator and the log. :func:`train_expert` runs the whole sequence.
+    """
+
+    def __init__(self, hand: Hand, out: str | Path, seed: int = 0, resume: bool = False,
+                 config: ExpertConfig | None = None, progress: bool = True):
+        self.config = config = config or ExpertConfig()
+        self.hand, self.out, self.seed, self.progress = hand, Path(out), seed, progress
+        self.checkpoint = self.out / "checkpoint.pt"
+        if not resume and (self.checkpoint.exists() or (self.out / "manifest.json").exists()):
+            raise FileExistsError(f"{self.out} already holds a training run; "
+                                  "pass --resume to continue it or choose another --out")
+        if resume and not self.checkpoint.exists():
+            raise FileNotFoundError(f"{self.out} has no checkpoint.pt to resume from")
+        self.out.mkdir(parents=True, exist_ok=True)
+        torch.manual_seed(seed)
+        torch.set_num_threads(config.threads)
+
+        self.task_config = copy.deepcopy(config.task)
+        self.task_config.randomization.pushes = config.pushes
+        grasps = load_grasps(hand, self.task_config.physics, threads=config.threads, progress=progress)
+        self.task = CubeRotation(hand, grasps, config.num_envs, self.task_config, seed=seed, threads=config.threads)
+        self.log = None
+        self._closed = False
+        try:
+            self.env = RotationVecEnv(self.task)
+            cfg = config.rsl_rl()
+            cfg["save_interval"] = 1  # on_iteration runs after every iteration and decides what to do
+            self.log = open(self.out / "train.log", "a")
+            with contextlib.redirect_stdout(self.log):  # rsl-rl prints the networks and a report per iteration
+                self.runner = _HookedRunner(self.env, cfg, log_dir=str(self.out / "tb"), device="cpu")
+        except BaseException:
+            self.close()
+            raise
+        self.runner.hook = self.on_iteration
+        self.identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs,
+                         "steps_per_env": config.steps_per_env, "actor_hidden": list(config.actor_hidden),
+                         "critic_hidden": list(config.critic_hidden), "reward": asdict(self.task_config.reward)}
+        self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
+                      "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
+        self.steps_per_iteration = config.num_envs * config.steps_per_env
+        self.iterations, self.minutes = 0, None  # learn()'s budget
+        self.stop_requests: list[int] = []
+        self.bar = None
+        self._start_clocks()
+
+    def _start_clocks(self) -> None:
+        self.started = time.monotonic() - self.state["wall_s"]
+        self.clock = {"eval": time.monotonic(), "checkpoint": time.monotonic()}
+
+    def load(self) -> None:
+        """Continue the run in ``checkpoint.pt``: weights, optimiser, counters, curve and random states."""
+        with contextlib.redirect_stdout(self.log):
+            saved = self.runner.load(str(self.checkpoint)) or {}
+        if saved.get("identity") != self.identity:
+            raise ExpertError(f"{self.out} holds a run of {saved.get('identity')}, not of {self.identity}: "
+                              "resume it with the same hand, seed and settings, or choose another --out")
+        self.state = saved["state"] | {"identity": self.identity}
+        torch.set_rng_state(saved["torch_rng"])
+        self.task.rng.bit_generator.state = saved["task_rng"]
+        self.runner.current_learning_iteration = self.state["iteration"]
+
+    def learn(self, iterations: int, minutes: float | None = None) -> None:
+        """Train until ``iterations`` in all (resumed ones count) or ``minutes`` of training wall time."""
+        self.iterations, self.minutes = iterations, minutes
+        self._start_clocks()
+        self.bar = tqdm(total=iterations, initial=self.state["iteration"], unit="it",
+                        desc=f"expert {self.hand.id} seed {self.seed}", disable=None if self.progress else True)
+        try:
+            if self.state["iteration"] < iterations and not self._out_of_time():
+                with contextlib.redirect_stdout(self.log), _stop_requests() as self.stop_requests:
+                    self.runner.learn(iterations - self.state["iteration"])
+        except _Deadline:
+            pass
+        finally:
+            self.bar.close()
+            if self.runner.logger.writer is not None:
+                self.runner.logger.writer.close()
+
+    def _out_of_time(self) -> bool:
+        return self.minutes is not None and self.state["wall_s"] >= self.minutes * 60
+
+    def quick_eval(self) -> None:
+        """The deterministic policy on a quick version of the metric: one point of the learning curve."""
+        config, state = self.config, self.state
+        policy = self.runner.get_inference_policy()  # as_jit() below copies the normaliser: eval cannot move it
+        result = evaluate(self.hand, lambda e: ExpertPolicy.from_module(policy, e.num_envs), envs=config.eval_envs,
+                          steps=config.eval_steps, seed=12321, physics=self.task_config.physics,
+                          threads=config.threads, progress=False)
+        self.runner.alg.train_mode()
+        state["wall_s"] = time.monotonic() - self.started
+        point = {"wall_s": round(state["wall_s"], 1), "env_steps": state["env_steps"],
+                 "deg_per_s": result["deg_per_s"], "drops_per_min": result["drops_per_min"]}
+        state["curve"].append(point)
+        _log_curve(self.runner, point)
+        if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
+            state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
+        if self.progress:
+            self.bar.write(f"expert {self.hand.id} seed {self.seed}: {point['deg_per_s']:.1f} deg/s at "
+                           f"{point['wall_s'] / 60:.1f} min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
+        self.clock["eval"] = time.monotonic()
+
+    def save(self) -> None:
+        """Checkpoint atomically (``progress.json`` mirrors the counters and curve for ``expert plot``)."""
+        tmp = self.out / ".checkpoint.pt.tmp"
+        self.runner.write_checkpoint(str(tmp), {"identity": self.identity, "state": self.state,
+                                                "torch_rng": torch.get_rng_state(),
+                                                "task_rng": self.task.rng.bit_generator.state})
+        os.replace(tmp, self.checkpoint)
+        _write_json(self.out / "progress.json", self.state)
+        self.clock["checkpoint"] = time.monotonic()
+
+    def on_iteration(self) -> None:
+        """Between iterations (rsl-rl's periodic save): progress, quick eval, checkpoint, deadline, pause."""
+        config, state = self.config, self.state
+        done = self.runner.current_learning_iteration + 1
+        if done == state["iteration"]:  # learn()'s final save repeats the last iteration's
+            return
+        state["iteration"], state["env_steps"] = done, done * self.steps_per_iteration
+        state["wall_s"] = time.monotonic() - self.started
+        self.bar.update(done - self.bar.n)
+        self.bar.set_postfix(train_deg_s=f"{self.env.take_yaw_rate():.1f}", divergences=self.task.divergences)
+        out_of_time = self._out_of_time()
+        if time.monotonic() - self.clock["eval"] >= config.eval_minutes * 60 or done >= self.iterations or out_of_time:
+            self.quick_eval()
+        if time.monotonic() - self.clock["checkpoint"] >= config.checkpoint_minutes * 60 or out_of_time:
+            self.save()
+        if out_of_time:
+            raise _Deadline
+        if self.stop_requests:
+            self.save()
+            raise TrainingPaused(f"expert {self.hand.id} seed {self.seed} paused after iteration {done} "
+                                 f"(checkpoint {self.checkpoint}): `expert train --resume` "
+                                 "or the same farm command continues it")
+
+    def finish(self) -> dict:
+        """Checkpoint, export ``policy.pt``, score it (the paper's protocol), close, write ``manifest.json``."""
+        config, state, hand = self.config, self.state, self.hand
+        self.save()
+        export_policy(self.runner, self.out / "policy.pt")
+        final = evaluate(hand, lambda e: ExpertPolicy.load(self.out / "policy.pt", e.num_envs, hand),
+                         envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0,
+                         physics=self.task_config.physics, threads=config.threads, progress=self.progress)
+        self.close()
+        manifest = {
+            "hand": hand.id, "seed": self.seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
+            "wall_time_s": round(state["wall_s"], 1),
+            # from the quick evaluations (64 envs x 200 steps) that make the curve
+            "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
+            "commit": _commit(), "score": final, "passes": meets_bar(final),
+            "divergences": self.task.divergences, "obs_dim": self.task.observation().shape[1], "dof": hand.dof,
+            "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
+        }
+        _write_json(self.out / "manifest.json", manifest)
+        return manifest
+
+    def close(self) -> None:
+        """Free the simulator's threads and close ``train.log`` (again: nothing)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.task.close()
+        if self.log is not None:
+            self.log.close()
+
+
 def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 700, minutes: float | None = None,
                  resume: bool = False, config: ExpertConfig | None = None, progress: bool = True) -> dict:
     """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``.
@@ -168,127 +367,14 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
     ``checkpoint.pt`` holds weights, optimiser, the run's counters and curve, and the random states, in
     one atomically replaced file (``progress.json`` mirrors the counters for ``expert plot``).
     """
-    config = config or ExpertConfig()
-    out = Path(out)
-    checkpoint = out / "checkpoint.pt"
-    if not resume and (checkpoint.exists() or (out / "manifest.json").exists()):
-        raise FileExistsError(f"{out} already holds a training run; "
-                              "pass --resume to continue it or choose another --out")
-    if resume and not checkpoint.exists():
-        raise FileNotFoundError(f"{out} has no checkpoint.pt to resume from")
-    out.mkdir(parents=True, exist_ok=True)
-    torch.manual_seed(seed)
-    torch.set_num_threads(config.threads)
-
-    task_config = copy.deepcopy(config.task)
-    task_config.randomization.pushes = config.pushes
-    grasps = load_grasps(hand, task_config.physics, threads=config.threads, progress=progress)
-    task = CubeRotation(hand, grasps, config.num_envs, task_config, seed=seed, threads=config.threads)
-    env = RotationVecEnv(task)
-    cfg = config.rsl_rl()
-    cfg["save_interval"] = 1  # the hook runs after every iteration and decides what to do
-    identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs, "steps_per_env": config.steps_per_env,
-                "actor_hidden": list(config.actor_hidden), "critic_hidden": list(config.critic_hidden),
-                "reward": asdict(task_config.reward)}
-    log = open(out / "train.log", "a")
+    training = ExpertTraining(hand, out, seed=seed, resume=resume, config=config, progress=progress)
     try:
-        with contextlib.redirect_stdout(log):  # rsl-rl prints the networks and a report per iteration
-            runner = _HookedRunner(env, cfg, log_dir=str(out / "tb"), device="cpu")
-        state = {"identity": identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
-                 "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         if resume:
-            with contextlib.redirect_stdout(log):
-                saved = runner.load(str(checkpoint)) or {}
-            if saved.get("identity") != identity:
-                raise HandError(f"{out} holds a run of {saved.get('identity')}, not of {identity}: "
-                                "resume it with the same hand, seed and settings, or choose another --out")
-            state = saved["state"] | {"identity": identity}
-            torch.set_rng_state(saved["torch_rng"])
-            task.rng.bit_generator.state = saved["task_rng"]
-            runner.current_learning_iteration = state["iteration"]
-        steps_per_iteration = config.num_envs * config.steps_per_env
-        started = time.monotonic() - state["wall_s"]
-        clock = {"eval": time.monotonic(), "checkpoint": time.monotonic()}
-        bar = tqdm(total=iterations, initial=state["iteration"], desc=f"expert {hand.id} seed {seed}", unit="it",
-                   disable=None if progress else True)
-
-        def quick_eval() -> None:
-            policy = runner.get_inference_policy()  # as_jit() below copies the normaliser: eval cannot move it
-            result = evaluate(hand, lambda e: ExpertPolicy.from_module(policy, e.num_envs), envs=config.eval_envs,
-                              steps=config.eval_steps, seed=12321, physics=task_config.physics,
-                              threads=config.threads, progress=False)
-            runner.alg.train_mode()
-            state["wall_s"] = time.monotonic() - started
-            point = {"wall_s": round(state["wall_s"], 1), "env_steps": state["env_steps"],
-                     "deg_per_s": result["deg_per_s"], "drops_per_min": result["drops_per_min"]}
-            state["curve"].append(point)
-            _log_curve(runner, point)
-            if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
-                state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
-            if progress:
-                bar.write(f"expert {hand.id} seed {seed}: {point['deg_per_s']:.1f} deg/s at {point['wall_s'] / 60:.1f} "
-                          f"min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
-            clock["eval"] = time.monotonic()
-
-        def save_checkpoint() -> None:
-            tmp = out / ".checkpoint.pt.tmp"
-            runner.write_checkpoint(str(tmp), {"identity": identity, "state": state, "torch_rng": torch.get_rng_state(),
-                                               "task_rng": task.rng.bit_generator.state})
-            os.replace(tmp, checkpoint)
-            _write_json(out / "progress.json", state)
-            clock["checkpoint"] = time.monotonic()
-
-        def hook() -> None:
-            done = runner.current_learning_iteration + 1
-            if done == state["iteration"]:  # learn()'s final save repeats the last iteration's
-                return
-            state["iteration"], state["env_steps"] = done, done * steps_per_iteration
-            state["wall_s"] = time.monotonic() - started
-            bar.update(done - bar.n)
-            bar.set_postfix(train_deg_s=f"{env.take_yaw_rate():.1f}", divergences=task.divergences)
-            out_of_time = minutes is not None and state["wall_s"] >= minutes * 60
-            if time.monotonic() - clock["eval"] >= config.eval_minutes * 60 or done >= iterations or out_of_time:
-                quick_eval()
-            if time.monotonic() - clock["checkpoint"] >= config.checkpoint_minutes * 60 or out_of_time:
-                save_checkpoint()
-            if out_of_time:
-                raise _Deadline
-            if stop_requests:
-                save_checkpoint()
-                raise TrainingPaused(f"expert {hand.id} seed {seed} paused after iteration {done} "
-                                     f"(checkpoint {checkpoint}): `expert train --resume` "
-                                     "or the same farm command continues it")
-
-        runner.hook = hook
-        try:
-            if state["iteration"] < iterations and (minutes is None or state["wall_s"] < minutes * 60):
-                with contextlib.redirect_stdout(log), _stop_requests() as stop_requests:
-                    runner.learn(iterations - state["iteration"])
-        except _Deadline:
-            pass
-        finally:
-            bar.close()
-            if runner.logger.writer is not None:
-                runner.logger.writer.close()
-        save_checkpoint()
-        export_policy(runner, out / "policy.pt")
-        final = evaluate(hand, lambda e: ExpertPolicy.load(out / "policy.pt", e.num_envs, hand),
-                         envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0,
-                         physics=task_config.physics, threads=config.threads, progress=progress)
+            training.load()
+        training.learn(iterations, minutes)
+        return training.finish()
     finally:
-        task.close()
-        log.close()
-    manifest = {
-        "hand": hand.id, "seed": seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
-        "wall_time_s": round(state["wall_s"], 1),
-        # from the quick evaluations (64 envs x 200 steps) that make the curve
-        "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
-        "commit": _commit(), "score": final, "passes": meets_bar(final),
-        "divergences": task.divergences, "obs_dim": task.observation().shape[1], "dof": hand.dof,
-        "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
-    }
-    _write_json(out / "manifest.json", manifest)
-    return manifest
+        training.close()
 
 
 def _log_curve(runner: OnPolicyRunner, point: dict) -> None:

@@ -5,7 +5,7 @@ graph GET attends with; ``kinematics`` is batched forward kinematics; ``urdf`` /
 files; ``user`` validates and registers user-described hands.
 """
 
-from lerobot_get.hands.errors import HandError
+from lerobot_get.errors import HandError
 from lerobot_get.hands.family import SPLITS, all_ids, split_ids, split_set, split_set_names
 from lerobot_get.hands.registry import get_hand, hand_code
 from lerobot_get.hands.spec import Hand, Joint, Link

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from lerobot_get.errors import HandError
 from lerobot_get.hands.base import LONG, base_hand
-from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.spec import Hand, Joint, Link, hand_from_parts
 
 

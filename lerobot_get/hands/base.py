@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from lerobot_get.hands.errors import HandError
+from lerobot_get.errors import HandError
 from lerobot_get.paths import HAND_CONFIGS
 
 MOTOR_IDS = tuple(str(i) for i in range(16))

@@ -1,2 +1,5 @@
-class HandError(ValueError):
-    """A hand id, spec file or description that cannot be used; the message is one line for the user."""
+"""The hands stage's error: :class:`lerobot_get.errors.HandError` (kept importable from here)."""
+
+from lerobot_get.errors import HandError
+
+__all__ = ["HandError"]

@@ -8,9 +8,9 @@ from collections.abc import Iterable
 
 import yaml
 
+from lerobot_get.errors import HandError
 from lerobot_get.hands.assembly import assemble
 from lerobot_get.hands.base import LONG, base_hand
-from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import HAND_CONFIGS
 

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lerobot_get.hands.errors import HandError
+from lerobot_get.errors import HandError
 from lerobot_get.hands.spec import Hand
 
 LIMIT_SLACK = 1e-6  # rad: an angle this close outside a limit (float32 rounding of the limit) still counts as in

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import zlib
 
-from lerobot_get.hands.errors import HandError
+from lerobot_get.errors import HandError
 from lerobot_get.hands.family import LAST_ID, _family_hand
 from lerobot_get.hands.spec import Hand
 

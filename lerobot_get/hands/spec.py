@@ -10,8 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lerobot_get.errors import HandError
 from lerobot_get.hands.base import MOTOR_IDS, Geom, base_hand
-from lerobot_get.hands.errors import HandError
 
 
 @dataclass(frozen=True)

@@ -8,8 +8,8 @@ import numpy as np
 import yourdfpy
 from scipy.spatial.transform import Rotation
 
+from lerobot_get.errors import HandError
 from lerobot_get.hands.base import Geom, base_hand
-from lerobot_get.hands.errors import HandError
 from lerobot_get.hands.kinematics import rpy_matrix
 from lerobot_get.hands.spec import Hand, Joint, Link, link_geoms
 

@@ -17,8 +17,8 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from lerobot_get.hands.errors import HandError
-from lerobot_get.hands.files import write_atomic
+from lerobot_get.errors import SimError
+from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import user_home
 from lerobot_get.sim.batch import BatchSim
@@ -60,7 +60,7 @@ def load_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = GraspSe
             with np.load(path) as f:
                 return {s: f[_key(s)] for s in SCALE_BUCKETS}
         except (OSError, KeyError, ValueError) as e:
-            raise HandError(f"grasp cache {path} is unreadable ({e}); delete it to rebuild") from None
+            raise SimError(f"grasp cache {path} is unreadable ({e}); delete it to rebuild") from None
     grasps, _ = generate_grasps(hand, physics, search, threads, progress)
     save_grasps(grasps, path)
     return grasps
@@ -129,8 +129,8 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     sim.close()
     empty = [s for s, g in grasps.items() if len(g) == 0]
     if empty:
-        raise HandError(f"hand {hand.id}: no stable grasp found for cube scale {empty[0]} in {search.attempts} "
-                        f"attempts (canonical pose + U(±{search.noise}) rad, >= {need} fingertips on the cube)")
+        raise SimError(f"hand {hand.id}: no stable grasp found for cube scale {empty[0]} in {search.attempts} "
+                       f"attempts (canonical pose + U(±{search.noise}) rad, >= {need} fingertips on the cube)")
     stats = {"hand": hand.id, "physics": physics, "attempts_per_scale": search.attempts,
              "kept": {f"{s:.2f}": len(g) for s, g in grasps.items()}, "seconds": round(time.perf_counter() - t0, 2)}
     return grasps, stats

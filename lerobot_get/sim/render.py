@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 from PIL import Image
 
-from lerobot_get.hands.files import write_atomic
+from lerobot_get.files import write_atomic
 
 
 class TaskRenderer:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from huggingface_hub import HfApi
 
-from lerobot_get.hands import HandError
+from lerobot_get.errors import LerobotGetError
 
 REQUIRED = ("config.json", "model.safetensors", "policy_preprocessor.json", "policy_postprocessor.json")
 # What lerobot-train's push_model_to_hub uploads (weights, configs, processors' state, the card).
@@ -24,14 +24,14 @@ def push_policy(folder: str | Path, repo_id: str, private: bool = False) -> str:
     folder = Path(folder)
     missing = [name for name in REQUIRED if not (folder / name).is_file()]
     if missing:
-        raise HandError(f"{folder} is not a GET checkpoint folder: {', '.join(missing)} missing")
+        raise LerobotGetError(f"{folder} is not a GET checkpoint folder: {', '.join(missing)} missing")
     try:
         with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints where it loads from
             GETPolicy.from_pretrained(str(folder))
     except (OSError, ValueError, KeyError) as e:
-        raise HandError(f"{folder} does not load as a GET policy: {str(e).splitlines()[0]}") from None
+        raise LerobotGetError(f"{folder} does not load as a GET policy: {str(e).splitlines()[0]}") from None
     if not (folder / "README.md").is_file():
-        raise HandError(f"{folder} has no README.md model card (training data, results, usage); write one first")
+        raise LerobotGetError(f"{folder} has no README.md model card (training data, results, usage); write one first")
     api = HfApi()
     repo = api.create_repo(repo_id=repo_id, private=private, exist_ok=True)
     api.upload_folder(repo_id=repo_id, repo_type="model", folder_path=str(folder), allow_patterns=ALLOW,
