@@ -4,6 +4,7 @@ import json
 import shutil
 import subprocess
 import sys
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
@@ -61,14 +62,13 @@ def test_dataset_keys_are_the_envs_observation(demos, primed_grasps):
     """What the dataset stores is what the LeRobot env emits, key for key (agent_pos -> observation.state)."""
     from lerobot_get.sim.lerobot_env import LeapCubeEnv
 
-    env = LeapCubeRotateEnv(hand="009")
-    obs, _ = env.reset(seed=0)
-    mapping = LeapCubeEnv().features_map
-    assert {mapping[k] for k in obs} | {"action"} == set(FEATURES)
-    for key, value in obs.items():
-        assert value.shape == FEATURES[mapping[key]]["shape"] and value.dtype == np.float32
-    assert obs["hand_index"][0] == hand_code("009")
-    env.close()
+    with closing(LeapCubeRotateEnv(hand="009")) as env:
+        obs, _ = env.reset(seed=0)
+        mapping = LeapCubeEnv().features_map
+        assert {mapping[k] for k in obs} | {"action"} == set(FEATURES)
+        for key, value in obs.items():
+            assert value.shape == FEATURES[mapping[key]]["shape"] and value.dtype == np.float32
+        assert obs["hand_index"][0] == hand_code("009")
 
 
 def test_every_episode_has_its_hand(demos):
@@ -280,11 +280,11 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
 
     hand = get_hand("001")
     config = TaskConfig(episode_steps=20, randomization=Randomization(enabled=True, pushes=False))
-    task = CubeRotation(hand, small_grasps("001"), 2, config, seed=0, threads=1, auto_reset=False)
-    expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
-    GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
     slots = [int(j) for j in hand.joint_names]
+    task = CubeRotation(hand, small_grasps("001"), 2, config, seed=0, threads=1, auto_reset=False)
     try:
+        expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
+        GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
         runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
                 for noise in (0.0, 0.3)}
         student = collect_module.rollout_round(task, expert, (0, 1, 0), 2,

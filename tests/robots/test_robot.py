@@ -5,6 +5,7 @@ import math
 import struct
 import subprocess
 import sys
+from contextlib import closing
 
 import numpy as np
 import pytest
@@ -219,23 +220,22 @@ def test_a_robot_frame_becomes_exactly_what_the_sim_env_shows(cached_grasps):
 
     cached_grasps("139")
     hand = get_hand("139")
-    env = LeapCubeRotateEnv(hand="139", randomize=False)
-    obs, _ = env.reset(seed=0)
-    pre, post = make_get_pre_post_processors(policy_config("small"))
-    slots, rng = slot_index(hand), np.random.default_rng(0)
-    attach_hand(hand)
-    pre.reset()
-    for _ in range(5):
-        frame = pre({"observation.state": torch.from_numpy(obs["agent_pos"][slots])[None]})
-        for key, value in obs.items():
-            name = "observation.state" if key == "agent_pos" else f"observation.{key}"
-            np.testing.assert_allclose(frame[name][0].numpy(), value, atol=1e-6, err_msg=name)
-        delta = rng.uniform(-1.5, 1.5, 16).astype(np.float32)  # beyond [-1, 1] too: both clip the same way
-        target = post(torch.from_numpy(delta)[None])
-        obs, *_ = env.step(delta)
-        assert target.shape == (1, len(slots))
-        np.testing.assert_allclose(target[0].numpy(), obs["pd_target"][slots], atol=1e-6)
-    env.close()
+    with closing(LeapCubeRotateEnv(hand="139", randomize=False)) as env:
+        obs, _ = env.reset(seed=0)
+        pre, post = make_get_pre_post_processors(policy_config("small"))
+        slots, rng = slot_index(hand), np.random.default_rng(0)
+        attach_hand(hand)
+        pre.reset()
+        for _ in range(5):
+            frame = pre({"observation.state": torch.from_numpy(obs["agent_pos"][slots])[None]})
+            for key, value in obs.items():
+                name = "observation.state" if key == "agent_pos" else f"observation.{key}"
+                np.testing.assert_allclose(frame[name][0].numpy(), value, atol=1e-6, err_msg=name)
+            delta = rng.uniform(-1.5, 1.5, 16).astype(np.float32)  # beyond [-1, 1] too: both clip the same way
+            target = post(torch.from_numpy(delta)[None])
+            obs, *_ = env.step(delta)
+            assert target.shape == (1, len(slots))
+            np.testing.assert_allclose(target[0].numpy(), obs["pd_target"][slots], atol=1e-6)
     schema_frame = {k: v for k, v in frame.items() if k.startswith("observation.")}
     again = pre(schema_frame)  # a frame already in the schema (a dataset's, the env's) passes unchanged
     assert all(torch.equal(again[k], v) for k, v in schema_frame.items())

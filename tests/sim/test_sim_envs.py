@@ -1,6 +1,7 @@
 """The metric, its baselines and CLI, the gymnasium env, and the LeRobot env through lerobot-eval's rollout."""
 
 import json
+from contextlib import closing
 
 import gymnasium as gym
 import numpy as np
@@ -72,21 +73,20 @@ def test_grasps_cli(capsys):
 
 
 def test_gym_env_spaces_steps_and_render():
-    env = gym.make(GYM_ID, hand="139", render_mode="rgb_array", width=96, height=64)
-    obs, info = env.reset(seed=0)
-    assert env.observation_space.contains(obs) and info == {"is_success": False}
-    # 139: no middle finger, no 14
-    assert obs["joint_mask"].tolist() == [1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1]
-    assert env.action_space.shape == (16,)
-    for _ in range(3):
-        obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
-    assert np.isfinite(reward) and set(info) >= {"is_success", "yaw_rate", "dropped"}
-    assert obs["agent_pos"][4:8].tolist() == [0, 0, 0, 0]  # absent slots stay zero
-    image = env.render()
-    assert image.shape == (64, 96, 3) and image.dtype == np.uint8 and image.std() > 1
-    with pytest.raises(ValueError, match="16 values"):
-        env.step(np.zeros(11))
-    env.close()
+    with closing(gym.make(GYM_ID, hand="139", render_mode="rgb_array", width=96, height=64)) as env:
+        obs, info = env.reset(seed=0)
+        assert env.observation_space.contains(obs) and info == {"is_success": False}
+        # 139: no middle finger, no 14
+        assert obs["joint_mask"].tolist() == [1, 1, 1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 0, 1]
+        assert env.action_space.shape == (16,)
+        for _ in range(3):
+            obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
+        assert np.isfinite(reward) and set(info) >= {"is_success", "yaw_rate", "dropped"}
+        assert obs["agent_pos"][4:8].tolist() == [0, 0, 0, 0]  # absent slots stay zero
+        image = env.render()
+        assert image.shape == (64, 96, 3) and image.dtype == np.uint8 and image.std() > 1
+        with pytest.raises(ValueError, match="16 values"):
+            env.step(np.zeros(11))
 
 
 def test_gym_env_reset_seed_is_reproducible():
@@ -95,35 +95,31 @@ def test_gym_env_reset_seed_is_reproducible():
         rng = np.random.default_rng(0)
         return np.array([obs["agent_pos"]] + [env.step(rng.uniform(-1, 1, 16))[0]["agent_pos"] for _ in range(5)])
 
-    env = gym.make(GYM_ID, hand="139")
-    first, again = run(env), run(env)  # the first seeded reset too
-    env.close()
-    other = gym.make(GYM_ID, hand="139")
-    np.testing.assert_array_equal(first, again)
-    np.testing.assert_array_equal(first, run(other))
-    other.close()
+    with closing(gym.make(GYM_ID, hand="139")) as env:
+        first, again = run(env), run(env)  # the first seeded reset too
+    with closing(gym.make(GYM_ID, hand="139")) as other:
+        np.testing.assert_array_equal(first, again)
+        np.testing.assert_array_equal(first, run(other))
 
 
 def test_gym_env_episode_length_is_its_own():
-    env = gym.make(GYM_ID, hand="139", episode_steps=7)
-    assert env.spec.max_episode_steps is None  # no TimeLimit of 400 on top
-    env.reset(seed=0)
-    truncated = [env.step(np.zeros(16))[3] for _ in range(7)]
-    assert truncated == [False] * 6 + [True]
-    with pytest.raises(ValueError, match="unknown physics setting 'loose'"):
-        gym.make(GYM_ID, hand="139", physics="loose")
-    fresh = gym.make(GYM_ID, hand="139", render_mode="rgb_array")
-    with pytest.raises(RuntimeError, match=r"call reset\(\) before render"):
-        fresh.unwrapped.render()
-    env.close()
+    with closing(gym.make(GYM_ID, hand="139", episode_steps=7)) as env:
+        assert env.spec.max_episode_steps is None  # no TimeLimit of 400 on top
+        env.reset(seed=0)
+        truncated = [env.step(np.zeros(16))[3] for _ in range(7)]
+        assert truncated == [False] * 6 + [True]
+        with pytest.raises(ValueError, match="unknown physics setting 'loose'"):
+            gym.make(GYM_ID, hand="139", physics="loose")
+        with closing(gym.make(GYM_ID, hand="139", render_mode="rgb_array")) as fresh:
+            with pytest.raises(RuntimeError, match=r"call reset\(\) before render"):
+                fresh.unwrapped.render()
 
 
 def test_gym_env_passes_gymnasium_checker():
     from gymnasium.utils.env_checker import check_env
 
-    env = gym.make(GYM_ID, hand="139")
-    check_env(env.unwrapped, skip_render_check=True)
-    env.close()
+    with closing(gym.make(GYM_ID, hand="139")) as env:
+        check_env(env.unwrapped, skip_render_check=True)
 
 
 def test_lerobot_env_runs_in_lerobot_eval_rollout():
@@ -136,8 +132,6 @@ def test_lerobot_env_runs_in_lerobot_eval_rollout():
     import lerobot_policy_get  # noqa: F401  (what LeRobot's plugin discovery imports)
 
     cfg = EnvConfig.get_choice_class("leap_cube")(hand="139", episode_length=6)
-    envs = make_env(cfg, n_envs=2)
-    vec = envs["leap_cube"][0]
 
     class HoldStill(torch.nn.Module):  # the trivial policy: no change of PD targets
         def reset(self):
@@ -151,10 +145,14 @@ def test_lerobot_env_runs_in_lerobot_eval_rollout():
     pre = PolicyProcessorPipeline(steps=[])
     post = PolicyProcessorPipeline(steps=[], to_transition=policy_action_to_transition,
                                    to_output=transition_to_policy_action)
-    out = rollout(vec, HoldStill(), env_pre, env_post, pre, post, seeds=[0, 1])
-    assert out["action"].shape == (2, 6, 16) and out["reward"].shape == (2, 6)
-    assert out["done"][:, -1].all() and not out["success"].any()
-    vec.close()
+    envs = make_env(cfg, n_envs=2)
+    vec = envs["leap_cube"][0]
+    try:
+        out = rollout(vec, HoldStill(), env_pre, env_post, pre, post, seeds=[0, 1])
+        assert out["action"].shape == (2, 6, 16) and out["reward"].shape == (2, 6)
+        assert out["done"][:, -1].all() and not out["success"].any()
+    finally:
+        vec.close()
 
 
 def test_bench_json_shape(capsys):

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+from contextlib import closing
 from pathlib import Path
 
 import numpy as np
@@ -30,22 +31,21 @@ TINY = dict(num_envs=16, steps_per_env=4, actor_hidden=(32,), critic_hidden=(32,
 
 
 def test_vec_env_contract(small_grasps):
-    task = CubeRotation(get_hand("139"), small_grasps("139"), 4, TaskConfig(episode_steps=6), seed=0)
-    env = RotationVecEnv(task)
-    obs = env.get_observations()
-    assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (4, 3 * (2 * 11 + 2))
-    assert obs["policy"].dtype == torch.float32 and obs["critic"].shape[1] > obs["policy"].shape[1]
-    target = task.target.copy()
-    obs, reward, dones, extras = env.step(torch.full((4, 11), 5.0))  # the env clips actions
-    np.testing.assert_allclose(task.target, np.minimum(target + ACTION_SCALE, task.upper))
-    assert reward.shape == (4,) and dones.shape == (4,) and extras["time_outs"].shape == (4,)
-    assert all(k.startswith("Env/") for k in extras["log"])
-    env.episode_length_buf = torch.tensor([5, 0, 0, 5])  # read fresh: the task's counter itself
-    assert task.progress.tolist() == [5, 0, 0, 5]
-    _, _, dones, extras = env.step(torch.zeros(4, 11))
-    assert dones.tolist() == [1, 0, 0, 1] and extras["time_outs"].tolist() == [True, False, False, True]
-    assert env.episode_length_buf.tolist() == [0, 1, 1, 0]
-    task.close()
+    with closing(CubeRotation(get_hand("139"), small_grasps("139"), 4, TaskConfig(episode_steps=6), seed=0)) as task:
+        env = RotationVecEnv(task)
+        obs = env.get_observations()
+        assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (4, 3 * (2 * 11 + 2))
+        assert obs["policy"].dtype == torch.float32 and obs["critic"].shape[1] > obs["policy"].shape[1]
+        target = task.target.copy()
+        obs, reward, dones, extras = env.step(torch.full((4, 11), 5.0))  # the env clips actions
+        np.testing.assert_allclose(task.target, np.minimum(target + ACTION_SCALE, task.upper))
+        assert reward.shape == (4,) and dones.shape == (4,) and extras["time_outs"].shape == (4,)
+        assert all(k.startswith("Env/") for k in extras["log"])
+        env.episode_length_buf = torch.tensor([5, 0, 0, 5])  # read fresh: the task's counter itself
+        assert task.progress.tolist() == [5, 0, 0, 5]
+        _, _, dones, extras = env.step(torch.zeros(4, 11))
+        assert dones.tolist() == [1, 0, 0, 1] and extras["time_outs"].tolist() == [True, False, False, True]
+        assert env.episode_length_buf.tolist() == [0, 1, 1, 0]
 
 
 @pytest.mark.slow

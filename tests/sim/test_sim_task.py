@@ -1,5 +1,7 @@
 """The cube-rotation task: action convention, observations, reward terms, yaw metric, resets, divergence."""
 
+from contextlib import closing
+
 import mujoco
 import numpy as np
 import pytest
@@ -87,29 +89,28 @@ def test_observation_layout(task):
 
 
 def test_metric_skips_three_steps_after_reset_and_success_is_a_full_turn(small_grasps):
-    env = CubeRotation(get_hand("139"), small_grasps("139"), 2, seed=0)
-    omega = np.array([1.0, 3.0])  # rad/s
-    for m in env.sim.models:
-        m.opt.gravity[:] = 0.0
-    state = env.sim.state
-    state[:, env.cube_pos_index] = env.palm_pos + [0.0, 0.0, 0.25]
-    state[:, env.cube_quat_index] = [1.0, 0.0, 0.0, 0.0]
-    state[:, env.cube_vel_index[5]] = omega
-    env.cube_quat_prev[:] = env.cube_quat
-    total, first_success = np.zeros(2), [None, None]
-    for step in range(1, 61):
-        _, _, terminated, _, info = env.step(np.zeros((2, env.dof)))
-        assert not terminated.any()
-        expected = 0.0 if step <= 3 else 1.0
-        np.testing.assert_allclose(info["yaw_step"], expected * omega * CONTROL_DT, atol=1e-7)
-        total += info["yaw_step"]
-        for i in range(2):
-            if info["is_success"][i] and first_success[i] is None:
-                first_success[i] = step
-    np.testing.assert_allclose(total, omega * CONTROL_DT * 57, atol=1e-5)
-    # 3 rad/s: 2 pi after 3 skipped + ceil(2 pi / 0.15) = 42 counted steps; 1 rad/s never gets there in 3 s.
-    assert first_success == [None, 3 + int(np.ceil(2 * np.pi / (3.0 * CONTROL_DT)))]
-    env.close()
+    with closing(CubeRotation(get_hand("139"), small_grasps("139"), 2, seed=0)) as env:
+        omega = np.array([1.0, 3.0])  # rad/s
+        for m in env.sim.models:
+            m.opt.gravity[:] = 0.0
+        state = env.sim.state
+        state[:, env.cube_pos_index] = env.palm_pos + [0.0, 0.0, 0.25]
+        state[:, env.cube_quat_index] = [1.0, 0.0, 0.0, 0.0]
+        state[:, env.cube_vel_index[5]] = omega
+        env.cube_quat_prev[:] = env.cube_quat
+        total, first_success = np.zeros(2), [None, None]
+        for step in range(1, 61):
+            _, _, terminated, _, info = env.step(np.zeros((2, env.dof)))
+            assert not terminated.any()
+            expected = 0.0 if step <= 3 else 1.0
+            np.testing.assert_allclose(info["yaw_step"], expected * omega * CONTROL_DT, atol=1e-7)
+            total += info["yaw_step"]
+            for i in range(2):
+                if info["is_success"][i] and first_success[i] is None:
+                    first_success[i] = step
+        np.testing.assert_allclose(total, omega * CONTROL_DT * 57, atol=1e-5)
+        # 3 rad/s: 2 pi after 3 skipped + ceil(2 pi / 0.15) = 42 counted steps; 1 rad/s never gets there in 3 s.
+        assert first_success == [None, 3 + int(np.ceil(2 * np.pi / (3.0 * CONTROL_DT)))]
 
 
 def test_reset_flushes_history_with_the_first_frame(task):
@@ -155,12 +156,11 @@ def test_drop_terminates_and_resets(task):
 
 
 def test_timeout_truncates(small_grasps):
-    env = CubeRotation(get_hand("139"), small_grasps("139"), 3, TaskConfig(episode_steps=5), seed=0)
-    for step in range(1, 6):
-        _, _, terminated, truncated, info = env.step(np.zeros((3, env.dof)))
-        assert truncated.all() == (step == 5) and not terminated.any()
-    assert (info["episode_length"] == 5).all() and (env.progress == 0).all()
-    env.close()
+    with closing(CubeRotation(get_hand("139"), small_grasps("139"), 3, TaskConfig(episode_steps=5), seed=0)) as env:
+        for step in range(1, 6):
+            _, _, terminated, truncated, info = env.step(np.zeros((3, env.dof)))
+            assert truncated.all() == (step == 5) and not terminated.any()
+        assert (info["episode_length"] == 5).all() and (env.progress == 0).all()
 
 
 def test_divergence_resets_only_that_env_and_is_bounded(task):
@@ -180,10 +180,9 @@ def test_same_seed_same_rollout(small_grasps):
     grasps = small_grasps("139")
 
     def run(seed):
-        env = CubeRotation(get_hand("139"), grasps, 4, seed=seed)
-        rng = np.random.default_rng(0)
-        out = [env.step(rng.uniform(-1, 1, (4, env.dof)))[:2] for _ in range(30)]
-        env.close()
+        with closing(CubeRotation(get_hand("139"), grasps, 4, seed=seed)) as env:
+            rng = np.random.default_rng(0)
+            out = [env.step(rng.uniform(-1, 1, (4, env.dof)))[:2] for _ in range(30)]
         return np.concatenate([np.concatenate([o.ravel(), r]) for o, r in out])
 
     np.testing.assert_array_equal(run(5), run(5))
@@ -212,25 +211,47 @@ def test_pushes_only_when_enabled(small_grasps):
     for pushes in (False, True):
         config = TaskConfig()
         config.randomization.pushes = pushes
-        env = CubeRotation(get_hand("139"), small_grasps("139"), 8, config, seed=1)
-        for _ in range(10):
-            env.step(np.zeros((8, env.dof)))
-        assert (np.abs(env.cube_force).max() > 0) == pushes
-        env.close()
+        with closing(CubeRotation(get_hand("139"), small_grasps("139"), 8, config, seed=1)) as env:
+            for _ in range(10):
+                env.step(np.zeros((8, env.dof)))
+            assert (np.abs(env.cube_force).max() > 0) == pushes
 
 
 def test_renders_each_envs_own_cube(small_grasps):
+    """Env i's picture shows env i's cube: its size (env i's model) and its place (env i's state)."""
     from lerobot_get.sim.render import TaskRenderer
 
-    env = CubeRotation(get_hand("139"), small_grasps("139"), 1, seed=0)
-    pictures = []
-    for scale in (0.9, 1.1):
-        env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
-        renderer = TaskRenderer(env, 0, 96, 64)
-        pictures.append(renderer().astype(int))
-        renderer.close()
-    assert np.abs(pictures[0] - pictures[1]).sum() > 0
-    env.close()
+    def picture_and_cube(env, i):
+        """Env i's picture and the cube's pixels in it (segmentation of the very scene the picture drew)."""
+        renderer = TaskRenderer(env, i, 96, 64)
+        try:
+            picture = renderer().astype(int)
+            renderer.renderer.enable_segmentation_rendering()
+            segments = renderer.renderer.render()
+        finally:
+            renderer.close()
+        cube = (segments[..., 0] == env.model.geom("cube").id) & (segments[..., 1] == mujoco.mjtObj.mjOBJ_GEOM)
+        assert cube.sum() > 50  # the cube is in view
+        return picture, cube
+
+    with closing(CubeRotation(get_hand("139"), small_grasps("139"), 2, seed=0)) as env:
+        # One pose (env 0's grasp) in both envs, a small cube in env 0 and a big one in env 1.
+        env.sim.state[1] = env.sim.state[0]
+        for i, scale in enumerate((0.9, 1.1)):
+            env.sim.set_cube(i, scale, 0.05, 1.0, np.zeros(3))
+        (small_picture, small), (big_picture, big) = picture_and_cube(env, 0), picture_and_cube(env, 1)
+        assert np.abs(small_picture - big_picture).sum() > 0
+        # The cube's area follows each env's own edge: (1.1 / 0.9)^2 = 1.49 times as many pixels (not 1: one cube).
+        assert big.sum() / small.sum() == pytest.approx((1.1 / 0.9) ** 2, rel=0.15)
+
+        # One cube size in both envs, env 1's cube 3 cm higher above the palm: higher in env 1's picture only.
+        env.sim.set_cube(1, 0.9, 0.05, 1.0, np.zeros(3))
+        for i, height in enumerate((0.04, 0.07)):
+            env.sim.state[i, env.cube_pos_index] = env.palm_pos + [0.0, 0.0, height]
+            env.sim.state[i, env.cube_quat_index] = [1.0, 0.0, 0.0, 0.0]
+        (_, low), (_, high) = picture_and_cube(env, 0), picture_and_cube(env, 1)
+        rows = np.arange(64)[:, None]
+        assert (rows * low).sum() / low.sum() - (rows * high).sum() / high.sum() > 3  # rows count downwards
 
 
 @pytest.mark.parametrize("hand_id, physics", [("139", "fast"), ("605", "strict")])
@@ -238,27 +259,29 @@ def test_grasp_cache_validity(small_grasps, hand_id, physics):
     hand = get_hand(hand_id)
     grasps = small_grasps(hand_id, physics)
     env = CubeRotation(hand, grasps, 1, TaskConfig(physics=physics), seed=0)
-    model = env.model
-    fingertips = {model.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
-    cube = model.body("cube").id
-    for scale in SCALE_BUCKETS:
-        g = grasps[scale]
-        assert g.shape[1] == hand.dof + 7 and len(g) > 0
-        assert ((g[:, : hand.dof] >= hand.lower) & (g[:, : hand.dof] <= hand.upper)).all()
-        np.testing.assert_allclose(np.linalg.norm(g[:, hand.dof + 3 :], axis=1), 1.0, atol=1e-6)
-        env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
-        for row in g[:5]:
-            env.sim.state[0] = 0.0
-            env.sim.state[0, env.q_index] = row[: hand.dof]
-            env.sim.state[0, env.cube_pos_index] = row[hand.dof : hand.dof + 3]
-            env.sim.state[0, env.cube_quat_index] = row[hand.dof + 3 :]
-            data = env.sim.forward(0)
-            contacts = data.contact[: data.ncon]
-            touching = {model.geom_bodyid[c.geom1] for c in contacts if model.geom_bodyid[c.geom2] == cube}
-            touching |= {model.geom_bodyid[c.geom2] for c in contacts if model.geom_bodyid[c.geom1] == cube}
-            assert len(touching & fingertips) >= 2
-            assert data.xpos[cube, 2] > env.palm_pos[2]
-    env.close()
+    try:
+        model = env.model
+        fingertips = {model.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
+        cube = model.body("cube").id
+        for scale in SCALE_BUCKETS:
+            g = grasps[scale]
+            assert g.shape[1] == hand.dof + 7 and len(g) > 0
+            assert ((g[:, : hand.dof] >= hand.lower) & (g[:, : hand.dof] <= hand.upper)).all()
+            np.testing.assert_allclose(np.linalg.norm(g[:, hand.dof + 3 :], axis=1), 1.0, atol=1e-6)
+            env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
+            for row in g[:5]:
+                env.sim.state[0] = 0.0
+                env.sim.state[0, env.q_index] = row[: hand.dof]
+                env.sim.state[0, env.cube_pos_index] = row[hand.dof : hand.dof + 3]
+                env.sim.state[0, env.cube_quat_index] = row[hand.dof + 3 :]
+                data = env.sim.forward(0)
+                contacts = data.contact[: data.ncon]
+                touching = {model.geom_bodyid[c.geom1] for c in contacts if model.geom_bodyid[c.geom2] == cube}
+                touching |= {model.geom_bodyid[c.geom2] for c in contacts if model.geom_bodyid[c.geom1] == cube}
+                assert len(touching & fingertips) >= 2
+                assert data.xpos[cube, 2] > env.palm_pos[2]
+    finally:
+        env.close()
 
 
 def test_grasp_cache_is_made_once_and_reused(user_home):
