@@ -47,7 +47,7 @@ def cmd_experiment_table1(args) -> None:
 
     table = table1(_experiment_config(args), progress=not args.json)
     if args.json:
-        print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
+        print(json.dumps({k: v for k, v in table.items() if k != "runs"}))
         return
     print(table_markdown(table), end="")
     print(f"table1.json (per-hand scores too), table1.md, table1.png in {table['config']['out']}")
@@ -76,13 +76,11 @@ def cmd_experiment_zero_shot(args) -> None:
         if not sep or not name or not path:
             raise LerobotGetError(f"--policy {item!r}: expected NAME=CHECKPOINT, e.g. GET=checkpoints/policies/get")
         policies[name] = path
-    if args.hands_per_category is not None and args.hands_per_category < 1:
-        raise LerobotGetError(f"--hands-per-category must be >= 1, got {args.hands_per_category}")
-    with config_errors():
+    with config_errors():  # ExperimentConfig checks the values
         table = zero_shot(policies, args.out, args.split_set, args.hands_per_category, args.envs, args.eval_steps,
                           args.threads, progress=not args.json)
     if args.json:
-        print(json.dumps({k: v for k, v in table.items() if k != "per_hand"}))
+        print(json.dumps({k: v for k, v in table.items() if k != "runs"}))
         return
     print(table_markdown(table), end="")
     print(f"zero_shot.json (per-hand scores too), zero_shot.md, zero_shot.png in {args.out}")

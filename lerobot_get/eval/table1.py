@@ -224,11 +224,6 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
     return {h: saved["hands"][h] for h in hands}
 
 
-def _episodes_of(dataset: Path, hands: list[str]) -> list[int]:
-    embodiments, _ = check_dataset(dataset)
-    return [i for i, h in enumerate(embodiments.episodes) if h in hands]
-
-
 def _category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | None:
     scored = [per_hand[h] for h in hands if h in per_hand]
     if not scored:
@@ -324,10 +319,11 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
     for name, path in policies.items():
         if not (Path(path) / "config.json").exists():
             raise ExperimentError(f"policy {name}: {path} is not a LeRobot checkpoint folder (no config.json)")
-    split = split_set(split_set_name, [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["passes"]])
+    experts = list_experts(SHIPPED_EXPERTS)
+    split = split_set(split_set_name, [e["hand"] for e in experts if e["passes"]])
     shown = scored(config, split)
     hands = [h for category in SPLITS for h in shown[category]]
-    expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
+    expert_hands = [e["hand"] for e in experts if e["hand"] in hands]
     bar = tqdm(total=len(policies) * len(hands) + len(expert_hands), desc="zero-shot hands scored", unit="hand",
                disable=None if progress else True)
     per_run = {EXPERTS_ROW: {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json",
@@ -416,6 +412,7 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
     too_many = [n for n in config.sizes if n > len(order)]
     if too_many or not config.sizes:
         raise ExperimentError(f"sizes {too_many or '(none)'}: the split set has {len(order)} train hands")
+    episode_hands = check_dataset(config.dataset)[0].episodes  # hand id of each episode, read once
     jobs = [(n, row, seed) for seed in range(config.seeds) for n in sorted(config.sizes) for row in config.rows]
     bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand",
                disable=None if progress else True)
@@ -425,7 +422,7 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
         train = split["train"] if every else order[:n]
         folder = run_folder(out, row, seed, None if every else n)
         bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
-        episodes = None if every else _episodes_of(Path(config.dataset), train)
+        episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
         checkpoint = train_run(config, row, seed, folder, train, episodes)
         scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
                                 config.threads, bar)
