@@ -26,15 +26,30 @@ def _expert_config(args):
         return ExpertConfig(num_envs=args.envs, threads=args.threads)
 
 
+def _stop_at(args) -> float | None:
+    if args.stop_at is not None and not args.stop_at > 0:
+        raise ExpertError(f"--stop-at must be > 0 deg/s, got {args.stop_at}")
+    return args.stop_at
+
+
 def cmd_expert_train(args) -> None:
+    from lerobot_get.experts.policy import resolve_expert
     from lerobot_get.experts.train import BAR, train_expert
+    from lerobot_get.experts.warm_start import nearest_expert
 
     hand = get_hand(args.hand)
     config = _expert_config(args)
+    stop_at = _stop_at(args)
     out = Path(args.out or f"outputs/experts/{hand.id}/seed{args.seed}")
+    warm_start = None
+    if args.warm_start == "nearest":
+        warm_start = nearest_expert(hand)[1]
+    elif args.warm_start is not None:
+        warm_start = resolve_expert(args.warm_start)
     try:
         manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
-                                resume=args.resume, config=config, progress=not args.json)
+                                resume=args.resume, config=config, progress=not args.json, warm_start=warm_start,
+                                stop_at=stop_at)
     except (FileExistsError, FileNotFoundError) as e:
         raise ExpertError(str(e)) from None
     if args.json:
@@ -57,7 +72,8 @@ def cmd_expert_farm(args) -> None:
         raise ExpertError(f"--screen must be >= 1 iteration, got {args.screen}")
     config = _expert_config(args)
     summaries = farm(hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
-                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen)
+                     minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen,
+                     warm_start=args.warm_start, stop_at=_stop_at(args))
     if args.json:
         print(json.dumps(summaries))
         return
@@ -82,15 +98,16 @@ def cmd_expert_list(args) -> None:
         for row in rows:
             print(json.dumps(row))
         return
-    print("| hand | fingers (index, thumb, middle, ring joints) | deg/s | drops/min | wall time (min) "
-          "| env steps (M) |")
-    print("|---|---|---|---|---|---|")
+    print("| hand | fingers (index, thumb, middle, ring joints) | deg/s | drops/min | strict deg/s "
+          "| env steps (M) | wall time (min) | steps to 12 deg/s (M) | warm start from |")
+    print("|---|---|---|---|---|---|---|---|---|")
     for row in rows:
         fingers = get_hand(row["hand"]).fingers
+        strict = "–" if row["strict_deg_per_s"] is None else f"{row['strict_deg_per_s']:.2f}"
+        to_bar = "–" if row["steps_to_bar"] is None else f"{row['steps_to_bar'] / 1e6:.2f}"
         print(f"| {row['hand']} | {fingers['index']} {fingers['thumb']} {fingers['middle']} {fingers['ring']} "
-              f"| {row['deg_per_s']:.2f} | {row['drops_per_min']:.2f} | {row['wall_time_s'] / 60:.1f} "
-              f"| {row['env_steps'] / 1e6:.1f} |")
-
+              f"| {row['deg_per_s']:.2f} | {row['drops_per_min']:.2f} | {strict} | {row['env_steps'] / 1e6:.1f} "
+              f"| {row['wall_time_s'] / 60:.1f} | {to_bar} | {row['warm_start'] or 'scratch'} |")
 
 
 def add_parser(sub) -> None:
@@ -102,6 +119,8 @@ def add_parser(sub) -> None:
     training.add_argument("--minutes", type=float, help="stop after this much training wall time")
     training.add_argument("--envs", type=int, default=512)
     training.add_argument("--threads", type=int, default=2)
+    training.add_argument("--stop-at", type=float, metavar="DEG_S",
+                          help="stop at the first quick evaluation with >= DEG_S deg/s and <= 2 drops/min")
     training.add_argument("--json", action="store_true")
 
     p = es.add_parser("train", parents=[training], help="train one expert")
@@ -109,6 +128,9 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--warm-start", metavar="EXPERT",
+                   help="begin from a shipped expert's actor, weights mapped by motor id: 'nearest' (by graph), "
+                        "expert:ID, or a policy.pt path")
     p.set_defaults(func=cmd_expert_train)
 
     p = es.add_parser("farm", parents=[training], help="train many hands x seeds, keep the best seed per hand")
@@ -118,6 +140,8 @@ def add_parser(sub) -> None:
     p.add_argument("--screen", type=int, metavar="K",
                    help="train every seed K iterations first, then only the best seed on to --iterations")
     p.add_argument("--out", default="outputs/experts")
+    p.add_argument("--warm-start", action=argparse.BooleanOptionalAction, default=False,
+                   help="begin each hand from the nearest shipped expert by graph (under --ship if given)")
     p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
                                   "(e.g. checkpoints/experts)")
     p.set_defaults(func=cmd_expert_farm)
@@ -127,7 +151,8 @@ def add_parser(sub) -> None:
     p.add_argument("--out", required=True)
     p.set_defaults(func=cmd_expert_plot)
 
-    p = es.add_parser("list", help="the shipped experts' table (hand, fingers, deg/s, drops/min, wall time, steps)")
+    p = es.add_parser("list", help="the shipped experts' table (hand, fingers, deg/s, drops/min, strict deg/s, "
+                                    "env steps, wall time, steps to the bar, warm start)")
     p.add_argument("--root", default=str(SHIPPED_EXPERTS),
                    help="folder of <hand>/manifest.json (default: the shipped experts)")
     p.add_argument("--json", action="store_true", help="one JSON object per expert per line")

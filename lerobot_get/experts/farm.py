@@ -15,8 +15,10 @@ from pathlib import Path
 
 from lerobot_get.errors import ExpertError
 from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
+from lerobot_get.experts.warm_start import nearest_expert
 from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, get_hand
+from lerobot_get.paths import SHIPPED_EXPERTS
 
 
 def parse_shard(text: str) -> tuple[int, int]:
@@ -31,13 +33,16 @@ def parse_shard(text: str) -> tuple[int, int]:
 
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
          iterations: int = 700, minutes: float | None = None, config: ExpertConfig | None = None,
-         progress: bool = True, ship: str | Path | None = None, screen: int | None = None) -> list[dict]:
+         progress: bool = True, ship: str | Path | None = None, screen: int | None = None,
+         warm_start: bool = False, stop_at: float | None = None) -> list[dict]:
     """Returns one summary per hand of this shard: best seed, its score, and whether it passes; the
     shard's ``farm-<i>-of-<n>.json`` holds them with the entries of hands farmed by earlier runs.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
     when it meets the bar (>= 12 deg/s, <= 2 drops/min): only passing experts are shipped. With ``screen``, every seed
     first trains ``screen`` iterations and only the best of them goes on to ``iterations``: the
-    hands' learning curves part by ~5M steps (README), and 3 seeds at full length cost 3x.
+    hands' learning curves part by ~5M steps (README), and 3 seeds at full length cost 3x. With
+    ``warm_start``, each hand begins from the nearest shipped expert by graph (read when the hand starts,
+    so hands shipped earlier in the same farm count). ``stop_at``: see :func:`train_expert`.
     """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -55,7 +60,8 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         runs, errors = {}, {}  # seed -> manifest, seed -> error text
         first = iterations if screen is None else min(screen, iterations)
         train = {"out": out / hand.id, "minutes": minutes, "config": config, "progress": progress,
-                 "runs": runs, "errors": errors}
+                 "runs": runs, "errors": errors, "stop_at": stop_at,
+                 "warm_root": (Path(ship) if ship else SHIPPED_EXPERTS) if warm_start else None}
         for seed in range(seeds):
             _train_seed(hand, seed, first, **train)
         if runs and first < iterations:  # only the screen's best seed gets the rest of the budget
@@ -85,16 +91,30 @@ def _best(manifests) -> dict:
 
 
 def _train_seed(hand: Hand, seed: int, iterations: int, out: Path, minutes: float | None, config: ExpertConfig | None,
-                progress: bool, runs: dict[int, dict], errors: dict[str, str]) -> None:
-    """Train (resume, extend) ``out/seed<seed>`` to ``iterations``, or take its finished manifest."""
+                progress: bool, runs: dict[int, dict], errors: dict[str, str], warm_root: Path | None,
+                stop_at: float | None) -> None:
+    """Train (resume, extend) ``out/seed<seed>`` to ``iterations``, or take its finished manifest.
+
+    A new run warm-starts from the nearest expert under ``warm_root`` (None: from scratch); a resumed or
+    extended one from the expert its own run records.
+    """
     run = out / f"seed{seed}"
     done = run / "manifest.json"
-    if done.exists() and (minutes is not None or json.loads(done.read_text())["iterations"] >= iterations):
-        runs[seed] = json.loads(done.read_text())
-        return
+    if done.exists():
+        manifest = json.loads(done.read_text())
+        if minutes is not None or manifest["iterations"] >= iterations or manifest.get("stopped_at_bar"):
+            runs[seed] = manifest
+            return
+    warm_start = None
+    if (run / "progress.json").exists():
+        source = json.loads((run / "progress.json").read_text())["identity"].get("warm_start")
+        warm_start = None if source is None else (warm_root or SHIPPED_EXPERTS) / source / "policy.pt"
+    elif warm_root is not None:
+        warm_start = nearest_expert(hand, warm_root)[1]
     try:  # one failing seed must not stop the farm: record it and go on
         runs[seed] = train_expert(hand, run, seed=seed, iterations=iterations, minutes=minutes,
-                                  resume=(run / "checkpoint.pt").exists(), config=config, progress=progress)
+                                  resume=(run / "checkpoint.pt").exists(), config=config, progress=progress,
+                                  warm_start=warm_start, stop_at=stop_at)
     except Exception as e:  # noqa: BLE001
         errors[str(seed)] = f"{type(e).__name__}: {e}"
 

@@ -86,7 +86,10 @@ def list_experts(root: Path = SHIPPED_EXPERTS) -> list[dict]:
             row = {"hand": str(m["hand"]), "deg_per_s": float(m["score"]["deg_per_s"]),
                    "drops_per_min": float(m["score"]["drops_per_min"]), "env_steps": int(m["env_steps"]),
                    "wall_time_s": float(m["wall_time_s"]), "passes": bool(m["passes"]),
+                   "strict_deg_per_s": float(m["strict_score"]["deg_per_s"]) if m.get("strict_score") else None,
+                   "warm_start": (m.get("warm_start") or {}).get("hand"),
                    "time_to_bar_s": None if m["time_to_12_deg_s"] is None else float(m["time_to_12_deg_s"]),
+                   "steps_to_bar": None if m["steps_to_12_deg_s"] is None else int(m["steps_to_12_deg_s"]),
                    "checkpoint": str(path.with_name("policy.pt"))}
         except (json.JSONDecodeError, KeyError, TypeError, ValueError) as e:
             raise ExpertError(f"{path} is not a valid expert manifest: {type(e).__name__}: {e}") from None

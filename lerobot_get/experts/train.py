@@ -30,6 +30,7 @@ from tqdm import tqdm
 from lerobot_get.errors import ExpertError
 from lerobot_get.experts.policy import ExpertPolicy, export_policy
 from lerobot_get.experts.vec_env import RotationVecEnv
+from lerobot_get.experts.warm_start import source_hand, warm_start_actor
 from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.evaluate import evaluate
@@ -199,7 +200,7 @@ class ExpertTraining:
     """
 
     def __init__(self, hand: Hand, out: str | Path, seed: int = 0, resume: bool = False,
-                 config: ExpertConfig | None = None, progress: bool = True):
+                 config: ExpertConfig | None = None, progress: bool = True, warm_start: Path | None = None):
         self.config = config = config or ExpertConfig()
         self.hand, self.out, self.seed, self.progress = hand, Path(out), seed, progress
         self.checkpoint = self.out / "checkpoint.pt"
@@ -229,16 +230,26 @@ class ExpertTraining:
             self.close()
             raise
         self.runner.hook = self.on_iteration
+        # a warm start is part of the run: resuming with another (or none) would mix two runs
+        self.warm_start = None if warm_start is None else {"hand": source_hand(Path(warm_start)).id,
+                                                           "policy": str(warm_start)}
         self.identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs,
                          "steps_per_env": config.steps_per_env, "actor_hidden": list(config.actor_hidden),
-                         "critic_hidden": list(config.critic_hidden), "reward": asdict(self.task_config.reward)}
+                         "critic_hidden": list(config.critic_hidden), "reward": asdict(self.task_config.reward),
+                         "warm_start": self.warm_start and self.warm_start["hand"]}
         self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
                       "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         self.steps_per_iteration = config.num_envs * config.steps_per_env
-        self.iterations, self.minutes = 0, None  # learn()'s budget
+        self.iterations, self.minutes, self.stop_at = 0, None, None  # learn()'s budget
         self.stop_requests: list[int] = []
         self.bar = None
         self._start_clocks()
+
+    def start_from(self, policy: Path) -> None:
+        """Begin from a shipped expert's actor (see :mod:`lerobot_get.experts.warm_start`), and score it as
+        it is: the curve's first point, at 0 steps, is how well the source's gait transfers unchanged."""
+        warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.hand, self.task_config.history)
+        self.quick_eval()
 
     def _start_clocks(self) -> None:
         self.started = time.monotonic() - self.state["wall_s"]
@@ -256,14 +267,15 @@ class ExpertTraining:
         self.task.rng.bit_generator.state = saved["task_rng"]
         self.runner.current_learning_iteration = self.state["iteration"]
 
-    def learn(self, iterations: int, minutes: float | None = None) -> None:
-        """Train until ``iterations`` in all (resumed ones count) or ``minutes`` of training wall time."""
-        self.iterations, self.minutes = iterations, minutes
+    def learn(self, iterations: int, minutes: float | None = None, stop_at: float | None = None) -> None:
+        """Train until ``iterations`` in all (resumed ones count), ``minutes`` of training wall time, or
+        (with ``stop_at``) the first quick evaluation at >= ``stop_at`` deg/s and <= 2 drops/min."""
+        self.iterations, self.minutes, self.stop_at = iterations, minutes, stop_at
         self._start_clocks()
         self.bar = tqdm(total=iterations, initial=self.state["iteration"], unit="it",
                         desc=f"expert {self.hand.id} seed {self.seed}", disable=None if self.progress else True)
         try:
-            if self.state["iteration"] < iterations and not self._out_of_time():
+            if self.state["iteration"] < iterations and not self._out_of_time() and not self.reached_stop():
                 with contextlib.redirect_stdout(self.log), _stop_requests() as self.stop_requests:
                     self.runner.learn(iterations - self.state["iteration"])
         except _Deadline:
@@ -272,6 +284,12 @@ class ExpertTraining:
             self.bar.close()
             if self.runner.logger.writer is not None:
                 self.runner.logger.writer.close()
+
+    def reached_stop(self) -> bool:
+        """The last quick evaluation met ``learn``'s ``stop_at`` (a warm start's first one may already)."""
+        curve = self.state["curve"]
+        return (self.stop_at is not None and bool(curve) and curve[-1]["deg_per_s"] >= self.stop_at
+                and curve[-1]["drops_per_min"] <= MAX_DROPS_PER_MIN)
 
     def _out_of_time(self) -> bool:
         return self.minutes is not None and self.state["wall_s"] >= self.minutes * 60
@@ -292,7 +310,7 @@ class ExpertTraining:
         if state["time_to_pass_s"] is None and result["deg_per_s"] >= PASS_DEG_PER_S:
             state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
         if self.progress:
-            self.bar.write(f"expert {self.hand.id} seed {self.seed}: {point['deg_per_s']:.1f} deg/s at "
+            tqdm.write(f"expert {self.hand.id} seed {self.seed}: {point['deg_per_s']:.1f} deg/s at "
                            f"{point['wall_s'] / 60:.1f} min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
         self.clock["eval"] = time.monotonic()
 
@@ -319,9 +337,10 @@ class ExpertTraining:
         out_of_time = self._out_of_time()
         if time.monotonic() - self.clock["eval"] >= config.eval_minutes * 60 or done >= self.iterations or out_of_time:
             self.quick_eval()
-        if time.monotonic() - self.clock["checkpoint"] >= config.checkpoint_minutes * 60 or out_of_time:
+        stop = out_of_time or self.reached_stop()
+        if time.monotonic() - self.clock["checkpoint"] >= config.checkpoint_minutes * 60 or stop:
             self.save()
-        if out_of_time:
+        if stop:
             raise _Deadline
         if self.stop_requests:
             self.save()
@@ -330,20 +349,21 @@ class ExpertTraining:
                                  "or the same farm command continues it")
 
     def finish(self) -> dict:
-        """Checkpoint, export ``policy.pt``, score it (the paper's protocol), close, write ``manifest.json``."""
+        """Checkpoint, export ``policy.pt``, score it (the paper's protocol, with the task's physics and with
+        strict physics), close, write ``manifest.json``."""
         config, state, hand = self.config, self.state, self.hand
         self.save()
         export_policy(self.runner, self.out / "policy.pt")
-        final = evaluate(hand, lambda e: ExpertPolicy.load(self.out / "policy.pt", e.num_envs, hand),
-                         envs=config.final_eval_envs, steps=config.final_eval_steps, seed=0,
-                         physics=self.task_config.physics, threads=config.threads, progress=self.progress)
+        final, strict = (score_expert(hand, self.out / "policy.pt", physics, config)
+                         for physics in (self.task_config.physics, "strict"))  # strict: does the gait survive it?
         self.close()
         manifest = {
             "hand": hand.id, "seed": self.seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
             "wall_time_s": round(state["wall_s"], 1),
             # from the quick evaluations (64 envs x 200 steps) that make the curve
             "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
-            "commit": _commit(), "score": final, "passes": meets_bar(final),
+            "commit": _commit(), "warm_start": self.warm_start, "stopped_at_bar": self.reached_stop(),
+            "score": final, "strict_score": strict, "passes": meets_bar(final),
             "divergences": self.task.divergences, "obs_dim": self.task.observation().shape[1], "dof": hand.dof,
             "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
         }
@@ -360,18 +380,35 @@ class ExpertTraining:
             self.log.close()
 
 
+def score_expert(hand: Hand, policy: Path, physics: str, config: ExpertConfig | None = None,
+                 progress: bool = True) -> dict:
+    """An expert's ``policy.pt`` on the paper's protocol (``config``'s final_eval envs x steps, seed 0), under
+    ``physics`` ("fast" as trained, or "strict")."""
+    config = config or ExpertConfig()
+    return evaluate(hand, lambda e: ExpertPolicy.load(policy, e.num_envs, hand), envs=config.final_eval_envs,
+                    steps=config.final_eval_steps, seed=0, physics=physics, threads=config.threads, progress=progress)
+
+
 def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 700, minutes: float | None = None,
-                 resume: bool = False, config: ExpertConfig | None = None, progress: bool = True) -> dict:
+                 resume: bool = False, config: ExpertConfig | None = None, progress: bool = True,
+                 warm_start: Path | None = None, stop_at: float | None = None) -> dict:
     """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``.
+
+    ``warm_start``: a shipped expert's ``policy.pt`` whose actor the run begins from (weights mapped by
+    motor id; a resumed run must name the same one, its checkpoint holds the weights). ``stop_at``: end
+    at the first quick evaluation with >= that many deg/s and <= 2 drops/min (the farm's time to the bar).
 
     ``checkpoint.pt`` holds weights, optimiser, the run's counters and curve, and the random states, in
     one atomically replaced file (``progress.json`` mirrors the counters for ``expert plot``).
     """
-    training = ExpertTraining(hand, out, seed=seed, resume=resume, config=config, progress=progress)
+    training = ExpertTraining(hand, out, seed=seed, resume=resume, config=config, progress=progress,
+                              warm_start=warm_start)
     try:
         if resume:
             training.load()
-        training.learn(iterations, minutes)
+        elif warm_start is not None:
+            training.start_from(warm_start)
+        training.learn(iterations, minutes, stop_at)
         return training.finish()
     finally:
         training.close()

@@ -207,8 +207,8 @@ def test_expert_list_reads_and_checks_manifests(tmp_path, capsys):
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     hands = [r["hand"] for r in rows]
     assert hands == sorted(hands) and {"001", "009"} <= set(hands)
-    assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "env_steps", "wall_time_s", "time_to_bar_s",
-                            "passes", "checkpoint"}
+    assert set(rows[0]) == {"hand", "deg_per_s", "drops_per_min", "strict_deg_per_s", "env_steps", "wall_time_s",
+                            "time_to_bar_s", "steps_to_bar", "passes", "warm_start", "checkpoint"}
     assert all(meets_bar(r) and Path(r["checkpoint"]).exists() for r in rows)  # every shipped expert
     shutil.copytree(SHIPPED_EXPERTS / "009", tmp_path / "009")
     assert main(["expert", "list", "--root", str(tmp_path)]) == 0

@@ -1,0 +1,120 @@
+"""Warm starts: the nearest shipped expert by graph, weights moved by motor id, a warm-started training and farm."""
+
+import json
+
+import numpy as np
+import pytest
+import torch
+from rsl_rl.modules import MLP, EmpiricalNormalization
+
+from lerobot_get.errors import ExpertError
+from lerobot_get.experts.farm import farm
+from lerobot_get.experts.policy import ExpertPolicy
+from lerobot_get.experts.train import ExpertConfig, train_expert
+from lerobot_get.experts.warm_start import graph_distance, mapped_actor_state, nearest_expert, observation_slots
+from lerobot_get.hands import get_hand
+from lerobot_get.paths import SHIPPED_EXPERTS
+
+HISTORY = 3
+TINY_WARM = dict(num_envs=16, steps_per_env=4, actor_hidden=(256, 128), critic_hidden=(32,), eval_envs=4,
+                 eval_steps=10, final_eval_envs=4, final_eval_steps=10, eval_minutes=0.0, checkpoint_minutes=0.0)
+
+
+class _Actor(torch.nn.Module):
+    """The deterministic part of rsl-rl's MLPModel (normaliser, MLP), as the shipped policy.pt holds it."""
+
+    def __init__(self, obs_dim: int, dof: int):
+        super().__init__()
+        self.obs_normalizer = EmpiricalNormalization(obs_dim)
+        self.mlp = MLP(obs_dim, dof, [256, 128], "elu")
+
+    def forward(self, x):
+        return self.mlp(self.obs_normalizer(x))
+
+
+def _shipped(hand_id: str):
+    return torch.jit.load(str(SHIPPED_EXPERTS / hand_id / "policy.pt"))
+
+
+def test_nearest_expert_covers_every_motor_and_prefers_the_closest_graph():
+    # the short-thumb train hands start from their full-thumb twins (one motor more: 14)
+    assert {h: nearest_expert(get_hand(h))[0].id for h in ("120", "124", "129", "221", "139")} == {
+        "120": "002", "124": "006", "129": "011", "221": "103", "139": "021"}
+    source, path = nearest_expert(get_hand("002"))  # never its own expert
+    assert source.id == "001" and path == SHIPPED_EXPERTS / "001" / "policy.pt"
+    assert set(get_hand("003").joint_names) <= set(nearest_expert(get_hand("003"))[0].joint_names)
+    assert graph_distance(get_hand("590"), get_hand("001")) == sum(link.extended for link in get_hand("590").links)
+    with pytest.raises(ExpertError, match="no shipped expert under"):
+        nearest_expert(get_hand("120"), SHIPPED_EXPERTS / "missing")
+
+
+def test_mapping_onto_the_same_hand_is_the_source_policy():
+    source = _shipped("002")
+    hand = get_hand("002")
+    actor = _Actor(HISTORY * (2 * hand.dof + 2), hand.dof)
+    actor.load_state_dict(mapped_actor_state(source.state_dict(), actor.state_dict(), hand, hand, HISTORY))
+    obs = torch.randn(64, HISTORY * (2 * hand.dof + 2))
+    torch.testing.assert_close(actor(obs), source(obs))
+
+
+def test_a_removed_motor_is_dropped_as_if_it_sat_at_its_mean():
+    """002 -> 120 (motor 14 removed): on 002 observations whose motor-14 inputs equal the normaliser's mean,
+    the mapped actor gives 002's actions for every other motor."""
+    source, source_hand, target = _shipped("002"), get_hand("002"), get_hand("120")
+    actor = _Actor(HISTORY * (2 * target.dof + 2), target.dof)
+    actor.load_state_dict(mapped_actor_state(source.state_dict(), actor.state_dict(), source_hand, target, HISTORY))
+    slots = observation_slots(source_hand, target, HISTORY)
+    assert None not in slots and len(slots) == HISTORY * (2 * target.dof + 2)
+    obs = torch.randn(32, HISTORY * (2 * source_hand.dof + 2))
+    dropped = sorted(set(range(obs.shape[1])) - set(slots))
+    assert len(dropped) == 2 * HISTORY  # q and target of motor 14, per frame
+    obs[:, dropped] = source.state_dict()["obs_normalizer._mean"][0, dropped]
+    kept = [source_hand.joint_names.index(name) for name in target.joint_names]
+    torch.testing.assert_close(actor(obs[:, slots]), source(obs)[:, kept])
+
+
+def test_a_motor_the_source_lacks_starts_blind():
+    source, source_hand, target = _shipped("002"), get_hand("002"), get_hand("001")  # 001 has motor 11, 002 not
+    actor = _Actor(HISTORY * (2 * target.dof + 2), target.dof)
+    state = mapped_actor_state(source.state_dict(), actor.state_dict(), source_hand, target, HISTORY)
+    new = target.joint_names.index("11")
+    assert torch.all(state["mlp.4.weight"][new] == 0) and state["mlp.4.bias"][new] == 0
+    blind = [k for k, src in enumerate(observation_slots(source_hand, target, HISTORY)) if src is None]
+    assert len(blind) == 2 * HISTORY and torch.all(state["mlp.0.weight"][:, blind] == 0)
+    other = _Actor(HISTORY * (2 * target.dof + 2), target.dof)  # a target actor with other hidden sizes
+    other.mlp = MLP(HISTORY * (2 * target.dof + 2), target.dof, [64, 128], "elu")
+    with pytest.raises(ExpertError, match="hidden sizes"):
+        mapped_actor_state(source.state_dict(), other.state_dict(), source_hand, target, HISTORY)
+
+
+@pytest.mark.slow
+def test_a_warm_started_run_begins_as_its_source_and_records_it(tmp_path, monkeypatch):
+    import lerobot_get.experts.train as train_module
+
+    hand, source = get_hand("139"), SHIPPED_EXPERTS / "021" / "policy.pt"
+    out = tmp_path / "run"
+    manifest = train_expert(hand, out, iterations=0, config=ExpertConfig(**TINY_WARM), progress=False,
+                            warm_start=source)
+    assert manifest["warm_start"] == {"hand": "021", "policy": str(source)} and manifest["iterations"] == 0
+    assert manifest["curve"][0]["env_steps"] == 0  # the source's gait scored unchanged
+    # 0 iterations: the exported policy is the mapped source
+    obs = np.random.default_rng(0).standard_normal((8, HISTORY * (2 * hand.dof + 2))).astype(np.float32)
+    source_obs = np.zeros((8, HISTORY * (2 * get_hand("021").dof + 2)), dtype=np.float32)
+    slots = observation_slots(get_hand("021"), hand, HISTORY)
+    source_obs[:] = _shipped("021").state_dict()["obs_normalizer._mean"].numpy()
+    source_obs[:, slots] = obs
+    kept = [get_hand("021").joint_names.index(name) for name in hand.joint_names]
+    np.testing.assert_allclose(ExpertPolicy.load(out / "policy.pt", 8, hand)(obs),
+                               ExpertPolicy.load(source, 8)(source_obs)[:, kept], atol=1e-5)
+    with pytest.raises(ExpertError, match="holds a run of"):  # resuming without the warm start mixes two runs
+        train_expert(hand, out, iterations=1, resume=True, config=ExpertConfig(**TINY_WARM), progress=False)
+
+    monkeypatch.setattr(train_module, "MAX_DROPS_PER_MIN", 1e9)
+    summary, = farm(["139"], tmp_path / "farm", seeds=1, iterations=3, config=ExpertConfig(**TINY_WARM),
+                    progress=False, warm_start=True, stop_at=-1e9)  # any first evaluation meets this bar
+    done = json.loads((tmp_path / "farm" / "139" / "seed0" / "manifest.json").read_text())
+    assert done["warm_start"]["hand"] == "021" and done["stopped_at_bar"] and done["iterations"] == 0
+    stamp = (tmp_path / "farm" / "139" / "seed0" / "manifest.json").stat().st_mtime_ns
+    farm(["139"], tmp_path / "farm", seeds=1, iterations=5, config=ExpertConfig(**TINY_WARM), progress=False,
+         warm_start=True, stop_at=-1e9)  # stopped at the bar: finished, not extended
+    assert (tmp_path / "farm" / "139" / "seed0" / "manifest.json").stat().st_mtime_ns == stamp
