@@ -102,7 +102,9 @@ def _train_seed(hand: Hand, seed: int, iterations: int, out: Path, minutes: floa
     done = run / "manifest.json"
     if done.exists():
         manifest = json.loads(done.read_text())
-        if minutes is not None or manifest["iterations"] >= iterations or manifest.get("stopped_at_bar"):
+        # a run stopped at the bar is finished if its final score kept it there; if not, it goes on
+        if (minutes is not None or manifest["iterations"] >= iterations
+                or (manifest.get("stopped_at_bar") and manifest["passes"])):
             runs[seed] = manifest
             return
     warm_start = None

@@ -240,7 +240,8 @@ class ExpertTraining:
         self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
                       "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         self.steps_per_iteration = config.num_envs * config.steps_per_env
-        self.iterations, self.minutes, self.stop_at = 0, None, None  # learn()'s budget
+        self.iterations, self.minutes, self.stop_at, self.first_new_point = 0, None, None, 0  # learn()'s budget
+        self.warm_point = 0  # 1 once start_from() has scored the warm start
         self.stop_requests: list[int] = []
         self.bar = None
         self._start_clocks()
@@ -250,6 +251,7 @@ class ExpertTraining:
         it is: the curve's first point, at 0 steps, is how well the source's gait transfers unchanged."""
         warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.hand, self.task_config.history)
         self.quick_eval()
+        self.warm_point = 1
 
     def _start_clocks(self) -> None:
         self.started = time.monotonic() - self.state["wall_s"]
@@ -271,6 +273,9 @@ class ExpertTraining:
         """Train until ``iterations`` in all (resumed ones count), ``minutes`` of training wall time, or
         (with ``stop_at``) the first quick evaluation at >= ``stop_at`` deg/s and <= 2 drops/min."""
         self.iterations, self.minutes, self.stop_at = iterations, minutes, stop_at
+        # only this call's evaluations can stop it (a resumed run that stopped before goes on), and the
+        # evaluation at 0 steps of a warm start made just before
+        self.first_new_point = len(self.state["curve"]) - self.warm_point
         self._start_clocks()
         self.bar = tqdm(total=iterations, initial=self.state["iteration"], unit="it",
                         desc=f"expert {self.hand.id} seed {self.seed}", disable=None if self.progress else True)
@@ -286,8 +291,8 @@ class ExpertTraining:
                 self.runner.logger.writer.close()
 
     def reached_stop(self) -> bool:
-        """The last quick evaluation met ``learn``'s ``stop_at`` (a warm start's first one may already)."""
-        curve = self.state["curve"]
+        """This ``learn`` call's last quick evaluation met its ``stop_at`` (a warm start's first may already)."""
+        curve = self.state["curve"][self.first_new_point:]
         return (self.stop_at is not None and bool(curve) and curve[-1]["deg_per_s"] >= self.stop_at
                 and curve[-1]["drops_per_min"] <= MAX_DROPS_PER_MIN)
 

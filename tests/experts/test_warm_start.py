@@ -110,11 +110,18 @@ def test_a_warm_started_run_begins_as_its_source_and_records_it(tmp_path, monkey
         train_expert(hand, out, iterations=1, resume=True, config=ExpertConfig(**TINY_WARM), progress=False)
 
     monkeypatch.setattr(train_module, "MAX_DROPS_PER_MIN", 1e9)
-    summary, = farm(["139"], tmp_path / "farm", seeds=1, iterations=3, config=ExpertConfig(**TINY_WARM),
-                    progress=False, warm_start=True, stop_at=-1e9)  # any first evaluation meets this bar
-    done = json.loads((tmp_path / "farm" / "139" / "seed0" / "manifest.json").read_text())
+    args = dict(seeds=1, iterations=5, config=ExpertConfig(**TINY_WARM), progress=False, warm_start=True,
+                stop_at=-1e9)  # any evaluation meets this stop
+    summary, = farm(["139"], tmp_path / "farm", **args)
+    manifest = tmp_path / "farm" / "139" / "seed0" / "manifest.json"
+    done = json.loads(manifest.read_text())
     assert done["warm_start"]["hand"] == "021" and done["stopped_at_bar"] and done["iterations"] == 0
-    stamp = (tmp_path / "farm" / "139" / "seed0" / "manifest.json").stat().st_mtime_ns
-    farm(["139"], tmp_path / "farm", seeds=1, iterations=5, config=ExpertConfig(**TINY_WARM), progress=False,
-         warm_start=True, stop_at=-1e9)  # stopped at the bar: finished, not extended
-    assert (tmp_path / "farm" / "139" / "seed0" / "manifest.json").stat().st_mtime_ns == stamp
+    assert not done["passes"]  # a tiny network is below the real bar: the next farm run goes on
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", -1e9)  # from now on every final score passes
+    farm(["139"], tmp_path / "farm", **args)  # from the same warm start, until a new evaluation meets the stop
+    extended = json.loads(manifest.read_text())
+    assert extended["iterations"] == 1 and extended["stopped_at_bar"] and extended["warm_start"]["hand"] == "021"
+    assert len(extended["curve"]) == 2 and extended["passes"]
+    stamp = manifest.stat().st_mtime_ns
+    farm(["139"], tmp_path / "farm", **args)  # stopped at the bar and kept it in its final score: finished
+    assert manifest.stat().st_mtime_ns == stamp
