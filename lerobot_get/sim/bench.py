@@ -50,6 +50,19 @@ def batched_rate(model, hand, state, targets, envs: int, threads: int, substeps:
     return rate
 
 
+def reference_rate(seconds: float = 1.0) -> float:
+    """This machine's raw single-thread mj_step/s on a fixed load (hand 001, fast physics, cube held): the
+    number that makes wall times from different machines comparable (experts record it)."""
+    hand = get_hand("001")
+    model = build_scene(hand, "fast").compile()
+    grasps = load_grasps(hand, "fast", threads=1, progress=False)[1.0][:16]
+    sim = BatchSim(model, len(grasps), hand.joint_names, threads=1)
+    sim.set_grasps(np.arange(len(grasps)), grasps)
+    state = sim.state.copy()
+    sim.close()
+    return round(raw_step_rate(model, state, grasps[:, : hand.dof].copy(), PHYSICS["fast"].substeps, seconds), 1)
+
+
 def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), seconds: float = 2.0,
               physics: str = "fast") -> dict:
     hand = get_hand(hand_id)

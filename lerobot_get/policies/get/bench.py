@@ -19,6 +19,7 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from lerobot_get.conventions import ACTION, ACTION_SHAPE, OBSERVATION_FEATURES, SLOTS
 from lerobot_get.hands import get_hand, hand_code, split_ids
+from lerobot_get.machine import cpu_flags
 from lerobot_get.policies.get.configuration_get import GETConfig, native_bf16
 from lerobot_get.policies.get.modeling_get import GETPolicy, tokens
 from lerobot_get.policies.get.structure import HandBank
@@ -31,16 +32,6 @@ def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
     return GETConfig(preset=preset, device=device, push_to_hub=False,
                      input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in OBSERVATION_FEATURES.items()},
                      output_features={ACTION: PolicyFeature(FeatureType.ACTION, ACTION_SHAPE)}, **overrides)
-
-
-def cpu_flags() -> list[str]:
-    """The CPU's matrix / vector flags that decide the matmul peaks (from /proc/cpuinfo)."""
-    try:
-        lines = Path("/proc/cpuinfo").read_text().splitlines()
-        flags = next(line for line in lines if line.startswith("flags")).split()
-    except (OSError, StopIteration):
-        return []
-    return sorted(set(flags) & {"avx2", "avx512f", "avx512_bf16", "amx_bf16", "amx_tile", "avx512_fp16"})
 
 
 class ReferenceEncoder(nn.Module):
