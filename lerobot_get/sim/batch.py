@@ -74,9 +74,11 @@ class BatchSim:
         if cube_force is not None:
             control[:, :, self._xfrc] = cube_force[:, None, :]
         expected_time = self.state[:, 0] + substeps * self.model.opt.timestep
-        # skip_checks: the buffers are already full-size and contiguous, which is what it needs.
+        # skip_checks: the buffers are already full-size and contiguous, which is what it needs. Chunks of
+        # MuJoCo's default size (envs / (10 threads)), not one per thread: envs differ in contacts, and with
+        # one chunk per thread the first done waits (measured at 256 envs x 2 threads: ratio 0.56 -> 0.73).
         self._runner.rollout(self.models, self._datas, self.state, control, control_spec=CONTROL, nstep=substeps,
-                             state=out, skip_checks=True, chunk_size=max(1, -(-self.num_envs // self.threads)))
+                             state=out, skip_checks=True)
         self.state[:] = out[:, -1]
         state = self.state
         diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
