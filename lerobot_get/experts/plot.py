@@ -37,7 +37,10 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     data = max(found.values(), key=lambda d: len(d["curve"]))
     who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
     reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
-    label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {})]))
+    source = who.get("warm_start")  # progress: the source hand's id; manifest: {"hand", "policy"}
+    source = source["hand"] if isinstance(source, dict) else source
+    label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {}),
+                                    source and f"from {source}"]))
     return label, data["curve"]
 
 
