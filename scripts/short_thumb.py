@@ -22,7 +22,7 @@ import numpy as np
 
 from lerobot_get.hands import get_hand
 from lerobot_get.sim.batch import BatchSim
-from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, generate_grasps
+from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, generate_grasps, touching_bodies
 from lerobot_get.sim.scene import CUBE_SIZE, build_scene
 from lerobot_get.sim.task import SCALE_BUCKETS
 
@@ -47,11 +47,7 @@ def grasp_report(hand_id: str, physics: str = "fast", search: GraspSearch = Gras
     tips_on_cube, thumb_gap, cube_above_palm = [], [], []
     for i in range(len(rows)):
         data = sim.forward(i)
-        bodies = set()
-        for c in range(data.ncon):
-            b1, b2 = model.geom_bodyid[data.contact.geom1[c]], model.geom_bodyid[data.contact.geom2[c]]
-            if cube in (b1, b2):
-                bodies.add(b2 if b1 == cube else b1)
+        bodies = touching_bodies(model, data, cube)
         for name, body in tips.items():
             touching[name] += body in bodies
         tips_on_cube.append(sum(body in bodies for body in tips.values()))

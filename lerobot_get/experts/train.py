@@ -233,8 +233,8 @@ class ExpertTraining:
             raise
         self.runner.hook = self.on_iteration
         # a warm start is part of the run: resuming with another (or none) would mix two runs
-        self.warm_start = None if warm_start is None else {"hand": source_hand(Path(warm_start)).id,
-                                                           "policy": str(warm_start)}
+        self.warm_source = None if warm_start is None else source_hand(Path(warm_start))
+        self.warm_start = None if warm_start is None else {"hand": self.warm_source.id, "policy": str(warm_start)}
         self.identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs,
                          "steps_per_env": config.steps_per_env, "actor_hidden": list(config.actor_hidden),
                          "critic_hidden": list(config.critic_hidden), "reward": asdict(self.task_config.reward),
@@ -251,7 +251,8 @@ class ExpertTraining:
     def start_from(self, policy: Path) -> None:
         """Begin from a shipped expert's actor (see :mod:`lerobot_get.experts.warm_start`), and score it as
         it is: the curve's first point, at 0 steps, is how well the source's gait transfers unchanged."""
-        warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.hand, self.task_config.history)
+        warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.warm_source, self.hand,
+                         self.task_config.history)
         self.quick_eval()
         self.warm_point = 1
 
@@ -318,7 +319,7 @@ class ExpertTraining:
             state["time_to_pass_s"], state["steps_to_pass"] = point["wall_s"], point["env_steps"]
         if self.progress:
             tqdm.write(f"expert {self.hand.id} seed {self.seed}: {point['deg_per_s']:.1f} deg/s at "
-                           f"{point['wall_s'] / 60:.1f} min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
+                       f"{point['wall_s'] / 60:.1f} min, {state['env_steps'] / 1e6:.2f}M steps", file=sys.stderr)
         self.clock["eval"] = time.monotonic()
 
     def save(self) -> None:

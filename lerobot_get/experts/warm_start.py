@@ -127,13 +127,11 @@ def mapped_actor_state(source_state: dict[str, torch.Tensor], target_state: dict
     return state
 
 
-def warm_start_actor(actor: torch.nn.Module, policy: Path, target: Hand, history: int) -> Hand:
-    """Load into ``actor`` (rsl-rl ``MLPModel``) the shipped expert ``policy`` mapped onto ``target``'s motors;
-    returns the source hand."""
-    source = source_hand(policy)
+def warm_start_actor(actor: torch.nn.Module, policy: Path, source: Hand, target: Hand, history: int) -> None:
+    """Load into ``actor`` (rsl-rl ``MLPModel``) the shipped expert ``policy`` of hand ``source``, mapped onto
+    ``target``'s motors."""
     try:
         exported = torch.jit.load(str(policy), map_location="cpu")
     except (RuntimeError, ValueError, OSError) as e:
         raise ExpertError(f"warm start {policy} cannot be loaded: {str(e).splitlines()[0]}") from None
     actor.load_state_dict(mapped_actor_state(exported.state_dict(), actor.state_dict(), source, target, history))
-    return source

@@ -78,6 +78,16 @@ def _key(scale: float) -> str:
     return f"scale_{scale:.2f}"
 
 
+def touching_bodies(model, data, body: int) -> set[int]:
+    """The bodies in contact with ``body`` in ``data`` (after ``mj_forward``)."""
+    touching = set()
+    for c in range(data.ncon):
+        b1, b2 = model.geom_bodyid[data.contact.geom1[c]], model.geom_bodyid[data.contact.geom2[c]]
+        if body in (b1, b2):
+            touching.add(b2 if b1 == body else b1)
+    return touching
+
+
 def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = GraspSearch(), threads: int = 2,
                     progress: bool = True) -> tuple[dict[float, np.ndarray], dict]:
     """Search grasps for every scale bucket; returns ({scale: (k, dof + 7) [q, cube xyz, cube quat wxyz]}, stats)."""
@@ -114,13 +124,7 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     need = min(search.min_fingertips, len(fingertips))
     cube_body = m.body("cube").id
     for i in np.flatnonzero(alive):
-        data = sim.forward(i)
-        touching = set()
-        for c in range(data.ncon):
-            b1, b2 = m.geom_bodyid[data.contact.geom1[c]], m.geom_bodyid[data.contact.geom2[c]]
-            if cube_body in (b1, b2):
-                touching.add(b2 if b1 == cube_body else b1)
-        alive[i] = len(touching & fingertips) >= need
+        alive[i] = len(touching_bodies(m, sim.forward(i), cube_body) & fingertips) >= need
 
     # Fingers closed onto a joint limit sit a few mrad past it (soft limits): store them at the limit.
     rows = sim.grasp_rows()
