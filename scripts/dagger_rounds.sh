@@ -2,12 +2,16 @@
 # DAgger rounds: the current student drives (0.1 h per hand), the experts label; merged with all earlier
 # data; the student fine-tuned on the aggregate. Resumable. Usage:
 #   scripts/dagger_rounds.sh START_CHECKPOINT BASE_DATASET ROUNDS STEPS
+# Environment: DAGGER_DIR (default outputs/milestone/dagger; one folder per student family, e.g. ET's),
+# THREADS (default 2; 1 lets another one-thread job use the second core).
 set -u
 cd "$(dirname "$0")/.."
 export HF_HUB_OFFLINE=1 MUJOCO_GL=egl
 LG=.venv/bin/lerobot-get
 HANDS="001 002 006 009 010 011 021 022 026 103"
-R=outputs/milestone/dagger
+R=${DAGGER_DIR:-outputs/milestone/dagger}
+THREADS=${THREADS:-2}
+export OMP_NUM_THREADS=$THREADS MKL_NUM_THREADS=$THREADS
 mkdir -p $R
 student=$1; data=$2; rounds=$3; steps=$4
 for r in $(seq 1 $rounds); do
@@ -15,7 +19,7 @@ for r in $(seq 1 $rounds); do
   if [ ! -f $R/round${r}_collect.json ]; then
     rm -rf $d $d.parts
     start=$(date +%s)
-    $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads 2 --student $student --seed $r --out $d --json \
+    $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads $THREADS --student $student --seed $r --out $d --json \
       > $R/round${r}_collect.json 2> $R/round${r}_collect.log || exit 1
     echo "round $r collect $(( $(date +%s) - start )) s" >> $R/times.txt
   fi
@@ -38,6 +42,6 @@ for r in $(seq 1 $rounds); do
 done
 for hand in 001 009 139 004; do
   e=$R/eval_round${rounds}_$hand
-  [ -f $e.json ] || $LG eval --hand $hand --policy get:$student --envs 32 --steps 400 --json > $e.json 2> $e.log
+  [ -f $e.json ] || $LG eval --hand $hand --policy get:$student --envs 32 --steps 400 --threads $THREADS --json > $e.json 2> $e.log
 done
 echo done
