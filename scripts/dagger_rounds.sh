@@ -14,19 +14,24 @@ THREADS=${THREADS:-2}
 export OMP_NUM_THREADS=$THREADS MKL_NUM_THREADS=$THREADS
 mkdir -p $R
 student=$1; data=$2; rounds=$3; steps=$4
+
+collect() {  # round r's data: STUDENT drives every training hand; its summary scores the student on them
+  local r=$1 d=$R/round$1_demos
+  [ -f $R/round${r}_collect.json ] && return
+  rm -rf $d $d.parts
+  local start=$(date +%s)
+  $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads $THREADS --student $2 --seed $r --out $d --json \
+    > $R/round${r}_collect.part 2> $R/round${r}_collect.log || exit 1
+  mv $R/round${r}_collect.part $R/round${r}_collect.json
+  echo "round $r collect $(( $(date +%s) - start )) s" >> $R/times.txt
+}
+
 for r in $(seq 1 $rounds); do
-  d=$R/round${r}_demos
-  if [ ! -f $R/round${r}_collect.json ]; then
-    rm -rf $d $d.parts
-    start=$(date +%s)
-    $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads $THREADS --student $student --seed $r --out $d --json \
-      > $R/round${r}_collect.json 2> $R/round${r}_collect.log || exit 1
-    echo "round $r collect $(( $(date +%s) - start )) s" >> $R/times.txt
-  fi
+  collect $r $student
   m=$R/round${r}_all
   if [ ! -f $m/meta/embodiments.json ]; then
     rm -rf $m
-    $LG demos merge $data $d --out $m > $R/round${r}_merge.log 2>&1 || exit 1
+    $LG demos merge $data $R/round${r}_demos --out $m > $R/round${r}_merge.log 2>&1 || exit 1
   fi
   out=$R/round${r}_get
   if [ ! -f $out/checkpoints/last/pretrained_model/model.safetensors ]; then
@@ -40,6 +45,9 @@ for r in $(seq 1 $rounds); do
   student=$out/checkpoints/last/pretrained_model
   data=$m
 done
+# the last student drives once more: its training-hand score under the same protocol (and the next
+# round's data, should the rounds go on)
+collect $((rounds + 1)) $student
 for hand in 001 009 139 004; do
   e=$R/eval_round${rounds}_$hand
   [ -f $e.json ] || $LG eval --hand $hand --policy get:$student --envs 32 --steps 400 --threads $THREADS --json > $e.json 2> $e.log
