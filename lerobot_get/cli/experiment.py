@@ -1,4 +1,5 @@
-"""``lerobot-get experiment``: the paper's experiments (Table 3 FK-only, Table 1, Fig. 5, zero-shot)."""
+"""``lerobot-get experiment``: the paper's experiments (Table 3 FK-only, Table 1, Fig. 5, zero-shot) and
+the data-hours choice."""
 
 from __future__ import annotations
 
@@ -67,6 +68,20 @@ def cmd_experiment_dataset_size(args) -> None:
         print(f"  {row:7s} " + "  ".join(f"{n} hands {v[0]:5.2f} ± {v[1]:.2f}" for n, v in curve.items()))
 
 
+def cmd_experiment_data_hours(args) -> None:
+    from lerobot_get.eval.table1 import data_hours
+
+    extra = ({"hours": tuple(args.hours)} if args.hours else {}) | ({} if args.rows else {"rows": ("GET",)})
+    result = data_hours(_experiment_config(args, **extra), progress=not args.json)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"New Graph deg/s (zero-shot) against demo hours per train hand, {result['samples_per_run']} samples per "
+          f"run; data_hours.json and .png in {result['config']['out']}")
+    for row, curve in result["curves"].items():
+        print(f"  {row:7s} " + "  ".join(f"{h} h {v[0]:5.2f} ± {v[1]:.2f}" for h, v in curve.items()))
+
+
 def cmd_experiment_zero_shot(args) -> None:
     from lerobot_get.eval.table1 import table_markdown, zero_shot
 
@@ -123,6 +138,12 @@ def add_parser(sub) -> None:
     p.add_argument("--rows", nargs="+", help="(default GET ET)")
     p.add_argument("--sizes", type=int, nargs="+", help="numbers of train hands, nested sets (default 1 3 5 10)")
     p.set_defaults(func=cmd_experiment_dataset_size)
+    p = xs.add_parser("data-hours", parents=[runs],
+                      help="New Graph deg/s against demo hours per train hand (how many hours to collect)")
+    p.add_argument("--rows", nargs="+", help="(default GET)")
+    p.add_argument("--hours", type=float, nargs="+",
+                   help="hours per train hand, each hand's first episodes (default 0.05 0.1 0.2)")
+    p.set_defaults(func=cmd_experiment_data_hours)
 
     p = xs.add_parser("zero-shot", help="trained checkpoints and the shipped experts on the hands of each category")
     p.add_argument("--policy", action="append", required=True, metavar="NAME=CHECKPOINT",

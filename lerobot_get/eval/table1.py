@@ -10,8 +10,9 @@ hand's score is kept as soon as it is measured. Layout of ``out``::
     <row>/seed<s>/run.json        the training settings, hands, wall time
     <row>/seed<s>/eval.json       per-hand scores
     <row>/seed<s>_<n>hands/       the same, trained on the first n train hands only (Fig. 5)
+    <row>/seed<s>_<h>h/           the same, trained on the first h hours of each train hand's demos
     experts/eval.json             the shipped experts, same protocol
-    table1.{json,md,png}, dataset_size.{json,png}
+    table1.{json,md,png}, dataset_size.{json,png}, data_hours.{json,png}
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
+from lerobot_get.conventions import FPS
 from lerobot_get.datasets.embodiments import check_dataset
 from lerobot_get.errors import LerobotGetError
 from lerobot_get.experts.policy import list_experts
@@ -75,10 +77,12 @@ class ExperimentConfig:
     threads: int = 2
     hands_per_category: int | None = None          # score only the first k hands of each category
     sizes: tuple[int, ...] = (1, 3, 5, 10)         # Fig. 5: numbers of train hands (nested sets)
+    hours: tuple[float, ...] = (0.05, 0.1, 0.2)    # data-hours: demo hours per train hand (nested sets)
 
     def __post_init__(self):
         self.rows = tuple(self.rows)
         self.sizes = tuple(self.sizes)
+        self.hours = tuple(self.hours)
         unknown = [r for r in self.rows if r not in ABLATIONS]
         if unknown or not self.rows:
             raise ValueError(f"rows {unknown or '(none)'} unknown: choose from {', '.join(ABLATIONS)}")
@@ -96,6 +100,8 @@ class ExperimentConfig:
             raise ValueError(f"hands_per_category must be >= 1, got {self.hands_per_category}")
         if any(n < 1 for n in self.sizes):
             raise ValueError(f"sizes must be >= 1 train hands, got {list(self.sizes)}")
+        if any(h <= 0 for h in self.hours):
+            raise ValueError(f"hours must be > 0 per train hand, got {list(self.hours)}")
 
     def training(self) -> dict:
         """What a run's checkpoint depends on (a folder trained otherwise is refused, not mixed in)."""
@@ -135,9 +141,9 @@ def size_order(train: list[str]) -> list[str]:
     return first + known + sorted(h for h in train if h not in first and h not in known)
 
 
-def run_folder(out: Path, row: str, seed: int, hands: int | None = None) -> Path:
-    name = f"seed{seed}" if hands is None else f"seed{seed}_{hands}hands"
-    return out / row.replace("+", "_") / name
+def run_folder(out: Path, row: str, seed: int, subset: str | None = None) -> Path:
+    """A run's folder; ``subset`` names a part of the dataset (``3hands``, ``0.05h``), None for all of it."""
+    return out / row.replace("+", "_") / (f"seed{seed}" if subset is None else f"seed{seed}_{subset}")
 
 
 def train_args(config: ExperimentConfig, row: str, seed: int, output_dir: Path,
@@ -165,11 +171,12 @@ def _read_json(path: Path) -> dict | None:
 
 
 def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands: list[str],
-              episodes: list[int] | None) -> Path:
-    """Train (or resume, or find) one run; returns its final ``pretrained_model`` folder."""
+              episodes: list[int] | None, subset: dict | None = None) -> Path:
+    """Train (or resume, or find) one run; returns its final ``pretrained_model`` folder. ``subset``:
+    what selected ``episodes``, kept in the run's settings (e.g. ``{"hours_per_hand": 0.05}``)."""
     from lerobot.common.train_utils import get_step_identifier
 
-    settings = config.training() | {"row": row, "seed": seed, "hands": hands}
+    settings = config.training() | {"row": row, "seed": seed, "hands": hands} | (subset or {})
     run = _read_json(folder / "run.json")
     if run is not None and run["settings"] != settings:
         raise ExperimentError(f"{folder} was trained with other settings ({run['settings']}); use another --out")
@@ -420,7 +427,7 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
     for n, row, seed in jobs:
         every = n == len(order)
         train = split["train"] if every else order[:n]
-        folder = run_folder(out, row, seed, None if every else n)
+        folder = run_folder(out, row, seed, None if every else f"{n}hands")
         bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
         episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
         checkpoint = train_run(config, row, seed, folder, train, episodes)
@@ -457,6 +464,85 @@ def plot_dataset_size(result: dict, path: Path) -> Path:
     ax.set_xlabel("train hands")
     ax.set_ylabel("New Graph deg/s (zero-shot)")
     ax.set_title(f"Fig. 5 at CPU scale: training-set size ({seeds} seed(s))")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def leading_episodes(episode_hands: list[str], lengths: list[int], hands: list[str], hours: float) -> list[int]:
+    """Each hand's first episodes (dataset order) holding ``hours`` of its demos, as dataset indices.
+
+    Args:
+        episode_hands: hand id of each episode; lengths: its frames (20 Hz).
+        hours: demo time per hand (h); a hand with less is refused."""
+    target = round(hours * 3600 * FPS)
+    chosen, frames = [], dict.fromkeys(hands, 0)
+    for i, (hand, length) in enumerate(zip(episode_hands, lengths, strict=True)):
+        if hand in frames and frames[hand] < target:
+            chosen.append(i)
+            frames[hand] += int(length)
+    short = {h: round(f / FPS / 3600, 4) for h, f in frames.items() if f < target}
+    if short:
+        raise ExperimentError(f"{hours} h per hand: the dataset holds only {short} h of hands {sorted(short)}")
+    return chosen
+
+
+def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
+    """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested), one
+    budget for every run: how many hours to collect. The run on the whole dataset is Table 1's (same
+    folder). Writes data_hours.json (``points`` per run, ``curves`` row -> hours -> [mean, std]) and .png."""
+    out = Path(config.out)
+    split = splits(config)
+    hands = scored(config, split)["new_graph"]
+    embodiments, lengths = check_dataset(config.dataset)
+    jobs = [(h, row, seed) for seed in range(config.seeds) for h in sorted(config.hours) for row in config.rows]
+    bar = tqdm(total=len(jobs) * len(hands), desc="data-hours hands scored", unit="hand",
+               disable=None if progress else True)
+    points = []
+    for hours, row, seed in jobs:
+        episodes = leading_episodes(embodiments.episodes, lengths, split["train"], hours)
+        every = len(episodes) == len(lengths)
+        folder = run_folder(out, row, seed, None if every else f"{hours:g}h")
+        bar.set_postfix_str(f"training {row} seed {seed} on {hours:g} h per hand")
+        checkpoint = train_run(config, row, seed, folder, split["train"], None if every else episodes,
+                               None if every else {"hours_per_hand": hours})
+        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
+                                config.threads, bar)
+        deg, drops = _category_scores(scores, hands)
+        points.append({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes), "row": row, "seed": seed,
+                       "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)})
+    bar.close()
+    curves = {row: {f"{h:g}": _mean_std([p["new_graph"] for p in points
+                                         if p["row"] == row and p["hours_per_hand"] == h])
+                    for h in sorted(config.hours)} for row in config.rows}
+    result = {"curves": curves, "points": points, "train_hands": split["train"], "new_graph_hands": hands,
+              "samples_per_run": config.steps * config.batch_size,
+              "command": _command("data-hours", config, ["--rows", *config.rows, "--hours", *map(str, config.hours)]),
+              "protocol": config.protocol(), "config": asdict(config)}
+    write_atomic(out / "data_hours.json", json.dumps(result, indent=1))
+    plot_data_hours(result, out / "data_hours.png")
+    return result
+
+
+def plot_data_hours(result: dict, path: Path) -> Path:
+    """New Graph deg/s against demo hours per train hand, one line per row, error bars = std over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for row, curve in result["curves"].items():
+        ax.errorbar([float(h) for h in curve], [v[0] for v in curve.values()], yerr=[v[1] for v in curve.values()],
+                    marker="o", capsize=3, label=row)
+    seeds = max(p["seed"] for p in result["points"]) + 1
+    ax.set_xscale("log")
+    ax.set_xlabel(f"demo hours per train hand ({len(result['train_hands'])} hands)")
+    ax.set_ylabel("New Graph deg/s (zero-shot)")
+    ax.set_title(f"Data hours at {result['samples_per_run'] // 1000}k samples per run ({seeds} seed(s))")
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend()
     fig.tight_layout()
