@@ -3,12 +3,13 @@
 # data; the student fine-tuned on the aggregate. Resumable. Usage:
 #   scripts/dagger_rounds.sh START_CHECKPOINT BASE_DATASET ROUNDS STEPS
 # Environment: DAGGER_DIR (default outputs/milestone/dagger; one folder per student family, e.g. ET's),
-# THREADS (default 2; 1 lets another one-thread job use the second core).
+# HANDS (default the 10 train hands of the first experts), THREADS (default 2; 1 lets another one-thread
+# job use the second core).
 set -u
 cd "$(dirname "$0")/.."
 export HF_HUB_OFFLINE=1 MUJOCO_GL=egl
 LG=.venv/bin/lerobot-get
-HANDS="001 002 006 009 010 011 021 022 026 103"
+HANDS=${HANDS:-001 002 006 009 010 011 021 022 026 103}
 R=${DAGGER_DIR:-outputs/milestone/dagger}
 THREADS=${THREADS:-2}
 export OMP_NUM_THREADS=$THREADS MKL_NUM_THREADS=$THREADS
