@@ -310,11 +310,28 @@ def _write_table(out: Path, name: str, per_run: dict, split: dict, shown: dict, 
     return table
 
 
+def trained_hands(checkpoint: Path) -> list[str] | None:
+    """The hands a ``lerobot-train`` checkpoint learned from: the episodes of its ``train_config.json``
+    dataset (``--dataset.episodes`` when given), read from that dataset's embodiments; None when the
+    dataset is not on this machine. A fine-tune counts its own dataset only (a DAgger aggregate holds
+    the earlier data too)."""
+    from lerobot_get.datasets.embodiments import EMBODIMENTS_FILE, read_embodiments
+
+    train_config = _read_json(checkpoint / "train_config.json")
+    dataset = (train_config or {}).get("dataset") or {}
+    if not dataset.get("root") or not (Path(dataset["root"]) / EMBODIMENTS_FILE).exists():
+        return None
+    episodes = read_embodiments(dataset["root"]).episodes
+    return sorted({episodes[i] for i in (dataset.get("episodes") or range(len(episodes)))})
+
+
 def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "cpu_scale",
               hands_per_category: int | None = 2, envs: int = 32, eval_steps: int = 400, threads: int = 2,
               progress: bool = True) -> dict:
     """Trained checkpoints (name -> ``pretrained_model`` folder) and the shipped experts, scored like
     Table 1 on the first ``hands_per_category`` hands of each category; zero_shot.{json,md,png} in ``out``.
+    Training (and so New Geo, their extensions) is the split set's train hands with a shipped expert
+    that every policy learned from (:func:`trained_hands`; all of them where no dataset is on this machine).
 
     Args:
         policies: row name (e.g. GET, ET) -> checkpoint folder; the names GET, ET and ET+DFS get the ratio line.
@@ -327,7 +344,11 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
         if not (Path(path) / "config.json").exists():
             raise ExperimentError(f"policy {name}: {path} is not a LeRobot checkpoint folder (no config.json)")
     experts = list_experts(SHIPPED_EXPERTS)
-    split = split_set(split_set_name, [e["hand"] for e in experts if e["passes"]])
+    passing = [e["hand"] for e in experts if e["passes"]]
+    seen = {name: trained_hands(Path(path)) for name, path in policies.items()}
+    known = [set(hands) for hands in seen.values() if hands is not None]
+    # Training = the hands every policy learned from (as far as their datasets are on this machine)
+    split = split_set(split_set_name, [h for h in passing if all(h in k for k in known)])
     shown = scored(config, split)
     hands = [h for category in SPLITS for h in shown[category]]
     expert_hands = [e["hand"] for e in experts if e["hand"] in hands]
@@ -340,7 +361,8 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
         per_run[name] = {0: evaluate_hands(f"get:{path}", hands, out / name.replace("+", "_") / "eval.json",
                                            config.protocol(), threads, bar)}
     bar.close()
-    settings = {"policies": {k: str(v) for k, v in policies.items()}, "hands_per_category": hands_per_category}
+    settings = {"policies": {k: str(v) for k, v in policies.items()}, "hands_per_category": hands_per_category,
+                "trained_on": seen}
     command = " ".join(["lerobot-get", "experiment", "zero-shot", *(f"--policy {k}={v}" for k, v in policies.items()),
                         "--out", str(out), "--split-set", split_set_name, "--envs", str(envs), "--eval-steps",
                         str(eval_steps)] + (["--hands-per-category", str(hands_per_category)]
@@ -373,7 +395,8 @@ def table_markdown(table: dict) -> str:
     protocol = table["protocol"]
     lines += ["", f"deg/s (drops/min), mean ± std over {seeds} seed(s); each category the mean over its hands; "
               f"{protocol['envs']} envs x {protocol['steps']} control steps per hand, seed {protocol['seed']}. "
-              f"RL experts: the shipped experts, same protocol, hands with an expert only.", "",
+              f"RL experts: the shipped experts, same protocol, hands with an expert only.",
+              "Hands: " + "; ".join(f"{CATEGORY_NAMES[c]} {' '.join(table['scored'][c])}" for c in SPLITS), "",
               "GET-Zero (paper, 5 seeds): | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |"]
     for row in rows:
         if row in PAPER:

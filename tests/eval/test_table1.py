@@ -174,6 +174,22 @@ def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table)
     assert (get.parent.parent / "dataset_size.png").stat().st_size > 10_000
 
 
+def test_trained_hands_are_the_checkpoints_dataset_episodes(demos, tmp_path):
+    from lerobot_get.datasets.embodiments import read_embodiments
+    from lerobot_get.eval.table1 import trained_hands
+
+    root, _ = demos
+    episodes = read_embodiments(root).episodes
+    first_009 = episodes.index("009")
+    for given, hands in ((None, ["001", "009"]), ([0, 1], ["001"]), ([first_009], ["009"])):
+        (tmp_path / "train_config.json").write_text(json.dumps({"dataset": {"root": str(root), "episodes": given}}))
+        assert trained_hands(tmp_path) == hands
+    (tmp_path / "train_config.json").write_text(json.dumps({"dataset": {"root": str(tmp_path / "gone")}}))
+    assert trained_hands(tmp_path) is None  # its dataset is not on this machine
+    (tmp_path / "train_config.json").unlink()
+    assert trained_hands(tmp_path) is None
+
+
 def test_leading_episodes_take_each_hands_first_hours_and_refuse_too_many():
     from lerobot_get.eval.table1 import ExperimentError, leading_episodes
 
@@ -229,6 +245,8 @@ def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_g
     assert table["scored"] == {"train": ["001"], "new_graph": ["004"], "new_geo": ["590"], "new_graph_geo": ["580"]}
     assert {"train", "new_graph", "new_geo", "new_graph_geo"} <= set(table["rows"]["GET"])
     assert sorted(table["rows"]["RL experts"]["per_hand"]) == ["001", "004"]
+    assert table["config"]["trained_on"] == {"GET": ["001", "009"]}  # Training: hands it learned from
+    assert "Hands: Training 001; New Graph 004; New Geo 590; New Graph & Geo 580" in printed
     assert (out / "zero_shot.png").stat().st_size > 10_000
     assert main(["experiment", "zero-shot", "--policy", "GET", "--out", str(out)]) == 2
     assert "expected NAME=CHECKPOINT" in capsys.readouterr().err
