@@ -29,7 +29,6 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from lerobot_get.conventions import FPS
 from lerobot_get.datasets.embodiments import check_dataset
 from lerobot_get.errors import LerobotGetError
 from lerobot_get.experts.policy import list_experts
@@ -495,26 +494,31 @@ def plot_dataset_size(result: dict, path: Path) -> Path:
     return path
 
 
-def leading_episodes(episode_hands: list[str], lengths: list[int], hands: list[str], hours: float) -> list[int]:
-    """Each hand's first episodes (dataset order) holding ``hours`` of its demos, as dataset indices.
+def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -> list[int]:
+    """Each hand's first episodes (dataset order) that ``demos collect --hours HOURS`` would have
+    recorded (full 20 s episodes; one that ended early at a drop still counts whole), as dataset indices.
 
     Args:
-        episode_hands: hand id of each episode; lengths: its frames (20 Hz).
-        hours: demo time per hand (h); a hand with less is refused."""
-    target = round(hours * 3600 * FPS)
-    chosen, frames = [], dict.fromkeys(hands, 0)
-    for i, (hand, length) in enumerate(zip(episode_hands, lengths, strict=True)):
-        if hand in frames and frames[hand] < target:
+        episode_hands: hand id of each episode of the dataset.
+        hours: demo time per hand (h); a hand with fewer episodes is refused."""
+    from lerobot_get.datasets.collect import CollectConfig
+
+    wanted = CollectConfig(hours=hours).episodes()
+    chosen, taken = [], dict.fromkeys(hands, 0)
+    for i, hand in enumerate(episode_hands):
+        if hand in taken and taken[hand] < wanted:
             chosen.append(i)
-            frames[hand] += int(length)
-    short = {h: round(f / FPS / 3600, 4) for h, f in frames.items() if f < target}
+            taken[hand] += 1
+    short = {h: n for h, n in taken.items() if n < wanted}
     if short:
-        raise ExperimentError(f"{hours} h per hand: the dataset holds only {short} h of hands {sorted(short)}")
+        raise ExperimentError(f"{hours} h per hand is {wanted} episodes, but the dataset holds only {short} "
+                              f"of hands {sorted(short)}")
     return chosen
 
 
 def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
-    """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested), one
+    """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested, counted
+    as ``demos collect --hours`` counts them), one
     budget for every run: how many hours to collect. The run on the whole dataset is Table 1's (same
     folder). Writes data_hours.json (``points`` per run, ``curves`` row -> hours -> [mean, std]) and .png."""
     out = Path(config.out)
@@ -526,7 +530,7 @@ def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
                disable=None if progress else True)
     points = []
     for hours, row, seed in jobs:
-        episodes = leading_episodes(embodiments.episodes, lengths, split["train"], hours)
+        episodes = leading_episodes(embodiments.episodes, split["train"], hours)
         every = len(episodes) == len(lengths)
         folder = run_folder(out, row, seed, None if every else f"{hours:g}h")
         bar.set_postfix_str(f"training {row} seed {seed} on {hours:g} h per hand")

@@ -194,16 +194,15 @@ def test_leading_episodes_take_each_hands_first_hours_and_refuse_too_many():
     from lerobot_get.eval.table1 import ExperimentError, leading_episodes
 
     hands = ["001", "009", "001", "001", "009", "002"]
-    lengths = [400, 400, 400, 200, 300, 400]  # frames at 20 Hz: 400 = 20 s
-    assert leading_episodes(hands, lengths, ["001", "009"], 20 / 3600) == [0, 1]
-    assert leading_episodes(hands, lengths, ["001", "009"], 30 / 3600) == [0, 1, 2, 4]  # 009: 20 s + 15 s
-    with pytest.raises(ExperimentError, match=r"0.01 h per hand: the dataset holds only .*'009': 0.0097"):
-        leading_episodes(hands, lengths, ["001", "009"], 0.01)
+    episode = 20 / 3600  # h: one full episode, as demos collect counts them
+    assert leading_episodes(hands, ["001", "009"], episode) == [0, 1]
+    assert leading_episodes(hands, ["001", "009"], 1.5 * episode) == [0, 1, 2, 4]  # whole episodes: 2 each
+    with pytest.raises(ExperimentError, match=r"is 3 episodes, but the dataset holds only \{'009': 2\}"):
+        leading_episodes(hands, ["001", "009"], 3 * episode)
 
 
 @pytest.mark.slow
 def test_data_hours_reuses_the_table_run_and_trains_on_each_hands_first_episodes(tiny_table):
-    from lerobot_get.conventions import FPS
     from lerobot_get.datasets.embodiments import check_dataset
     from lerobot_get.eval.table1 import ExperimentConfig, data_hours
 
@@ -211,23 +210,20 @@ def test_data_hours_reuses_the_table_run_and_trains_on_each_hands_first_episodes
     get = _run(config, "GET")
     log = (get / "train.log").stat().st_size
     embodiments, lengths = check_dataset(config.dataset)
-    # the shorter hand's whole demo time: every episode of both hands (001's episodes are 50 frames each)
-    every = min(sum(n for h, n in zip(embodiments.episodes, lengths) if h == hand) for hand in ("001", "009"))
-    first = int(lengths[0]) / FPS / 3600  # one episode of the first hand
-    result = data_hours(ExperimentConfig(**{**config.__dict__, "rows": ("GET",),
-                                            "hours": (first, every / FPS / 3600)}), progress=False)
+    per_hand = {hand: embodiments.episodes.count(hand) for hand in ("001", "009")}
+    assert len(set(per_hand.values())) == 1  # the demos fixture: the same episodes per hand
+    episode = 20 / 3600  # h per full episode, as demos collect counts them
+    every = per_hand["001"] * episode
+    result = data_hours(ExperimentConfig(**{**config.__dict__, "rows": ("GET",), "hours": (episode, every)}),
+                        progress=False)
     assert (get / "train.log").stat().st_size == log  # all of it: Table 1's run
-    part = get.parent / f"seed0_{first:g}h"
-    assert json.loads((part / "run.json").read_text())["settings"]["hours_per_hand"] == first
+    part = get.parent / f"seed0_{episode:g}h"
+    assert json.loads((part / "run.json").read_text())["settings"]["hours_per_hand"] == episode
     trained_on = json.loads((part / "train/checkpoints/last/pretrained_model/train_config.json").read_text())["dataset"]
-    for hand in ("001", "009"):  # each hand's leading episodes, just enough for the hours
-        mine = [i for i, h in enumerate(embodiments.episodes) if h == hand]
-        chosen = [i for i in trained_on["episodes"] if i in mine]
-        assert chosen == mine[: len(chosen)] and 0 < len(chosen) < len(mine)
-        assert sum(lengths[i] for i in chosen) >= lengths[0] > sum(lengths[i] for i in chosen[:-1])
-    assert [p["frames"] for p in result["points"]][1] == sum(lengths)
+    assert trained_on["episodes"] == [embodiments.episodes.index("001"), embodiments.episodes.index("009")]
+    assert [p["frames"] for p in result["points"]] == [sum(lengths[i] for i in trained_on["episodes"]), sum(lengths)]
     assert all(math.isfinite(p["new_graph"]) for p in result["points"])
-    assert list(result["curves"]["GET"]) == [f"{first:g}", f"{every / FPS / 3600:g}"]
+    assert list(result["curves"]["GET"]) == [f"{episode:g}", f"{every:g}"]
     assert (get.parent.parent / "data_hours.png").stat().st_size > 10_000
 
 
