@@ -22,7 +22,9 @@ import numpy as np
 
 from lerobot_get.experts.policy import list_experts
 
-FAMILIES = {"GET": "dagger", "ET": "dagger_et"}  # student family -> its DAgger folder under --runs
+# student family -> its DAgger folder under --runs, and the rounds its first student had already done
+# (the 19-hand GET starts from the 10-hand GET after 10 rounds)
+FAMILIES = {"GET": ("dagger", 0), "ET": ("dagger_et", 0), "GET, 19 hands": ("dagger19", 10)}
 
 
 def deg_per_s_by_hand(path: Path) -> dict[str, float]:
@@ -30,10 +32,10 @@ def deg_per_s_by_hand(path: Path) -> dict[str, float]:
     return {h: s["deg_per_s"] for h, s in json.loads(path.read_text())["hands"].items()}
 
 
-def rounds_driving(folder: Path) -> dict[int, dict[str, float]]:
+def rounds_driving(folder: Path, first: int) -> dict[int, dict[str, float]]:
     """DAgger rounds done before each collection -> the student's deg/s per hand while it collected
-    (round r's data is driven by the student after r - 1 rounds; round 1 by the DART student)."""
-    return {int(p.name.removeprefix("round").split("_")[0]) - 1: deg_per_s_by_hand(p)
+    (round r's data is driven by the student after first + r - 1 rounds)."""
+    return {first + int(p.name.removeprefix("round").split("_")[0]) - 1: deg_per_s_by_hand(p)
             for p in folder.glob("round*_collect.json")}
 
 
@@ -55,14 +57,14 @@ def main() -> None:
         if path.exists():
             result["students_driving"][name] = deg_per_s_by_hand(path)
     hands = sorted(result["students_driving"]["clean demos (expert)"])
-    for family, folder in FAMILIES.items():
-        driving = rounds_driving(runs / folder)
+    for family, (folder, first) in FAMILIES.items():
+        driving = rounds_driving(runs / folder, first)
         for r in sorted(driving):
             result["students_driving"][round_label(family, r)] = driving[r]
         result["rounds"][family] = {r: round(float(np.mean([driving[r][h] for h in hands])), 2)
                                     for r in sorted(driving)}
     result["experts_manifest"] = {h: experts[h] for h in hands}  # the paper's protocol, 100 envs x 25 s
-    for folder in (runs, *(runs / f for f in FAMILIES.values()), runs / "same_data"):
+    for folder in (runs, *(runs / f for f, _ in FAMILIES.values()), runs / "same_data"):
         for path in sorted(folder.glob("eval_*.json")):
             e = json.loads(path.read_text())
             name = path.stem if folder == runs else f"{folder.name}/{path.stem}"
@@ -81,7 +83,7 @@ def plot(result: dict, hands: list[str], path: Path) -> None:
     family's last round."""
     expert = result["students_driving"]["clean demos (expert)"]
     fig, (curve, bars) = plt.subplots(1, 2, figsize=(12, 4.4), gridspec_kw={"width_ratios": [1, 1.6]})
-    colours = {"GET": "tab:blue", "ET": "tab:orange"}
+    colours = {"GET": "tab:blue", "ET": "tab:orange", "GET, 19 hands": "tab:green"}
     for family, means in result["rounds"].items():
         if means:
             curve.plot(list(means), list(means.values()), "o-", color=colours[family], label=family)
