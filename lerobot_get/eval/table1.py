@@ -567,6 +567,9 @@ def plot_data_hours(result: dict, path: Path) -> Path:
                     marker="o", capsize=3, label=row)
     seeds = max(p["seed"] for p in result["points"]) + 1
     ax.set_xscale("log")
+    hours = sorted({float(h) for curve in result["curves"].values() for h in curve})
+    ax.set_xticks(hours, [f"{h:g}" for h in hours])
+    ax.minorticks_off()
     ax.set_xlabel(f"demo hours per train hand ({len(result['train_hands'])} hands)")
     ax.set_ylabel("New Graph deg/s (zero-shot)")
     ax.set_title(f"Data hours at {result['samples_per_run'] // 1000}k samples per run ({seeds} seed(s))")
