@@ -22,9 +22,10 @@ import numpy as np
 
 from lerobot_get.experts.policy import list_experts
 
-# student family -> its DAgger folder under --runs, and the rounds its first student had already done
-# (the 19-hand GET starts from the 10-hand GET after 10 rounds)
-FAMILIES = {"GET": ("dagger", 0), "ET": ("dagger_et", 0), "GET, 19 hands": ("dagger19", 10)}
+# student family -> its DAgger folder under --runs, the rounds its first student had already done (the
+# 19-hand GET starts from the 10-hand GET after 10 rounds), its colour in the picture
+FAMILIES = {"GET": ("dagger", 0, "tab:blue"), "ET": ("dagger_et", 0, "tab:orange"),
+            "GET, 19 hands": ("dagger19", 10, "tab:green")}
 
 
 def deg_per_s_by_hand(path: Path) -> dict[str, float]:
@@ -57,20 +58,22 @@ def main() -> None:
         if path.exists():
             result["students_driving"][name] = deg_per_s_by_hand(path)
     hands = sorted(result["students_driving"]["clean demos (expert)"])
-    for family, (folder, first) in FAMILIES.items():
+    done = {}  # family -> the rounds of its collections
+    for family, (folder, first, _) in FAMILIES.items():
         driving = rounds_driving(runs / folder, first)
-        for r in sorted(driving):
+        done[family] = sorted(driving)
+        for r in done[family]:
             result["students_driving"][round_label(family, r)] = driving[r]
-        result["rounds"][family] = {r: round(float(np.mean([driving[r][h] for h in hands])), 2)
-                                    for r in sorted(driving)}
     result["experts_manifest"] = {h: experts[h] for h in hands}  # the paper's protocol, 100 envs x 25 s
-    for folder in (runs, *(runs / f for f, _ in FAMILIES.values()), runs / "same_data"):
+    for folder in (runs, *(runs / f for f, _, _ in FAMILIES.values()), runs / "same_data"):
         for path in sorted(folder.glob("eval_*.json")):
             e = json.loads(path.read_text())
             name = path.stem if folder == runs else f"{folder.name}/{path.stem}"
             result["eval"][name] = {k: e[k] for k in ("hand", "deg_per_s", "drops_per_min", "envs", "steps", "policy")}
     for scores in result["students_driving"].values():
         scores["mean"] = round(float(np.mean([scores[h] for h in hands])), 2)
+    result["rounds"] = {family: {r: result["students_driving"][round_label(family, r)]["mean"] for r in rounds}
+                        for family, rounds in done.items()}
     out.mkdir(parents=True, exist_ok=True)
     (out / "bc_milestone.json").write_text(json.dumps(result, indent=1))
     plot(result, hands, out / "bc_milestone.png")
@@ -83,7 +86,7 @@ def plot(result: dict, hands: list[str], path: Path) -> None:
     family's last round."""
     expert = result["students_driving"]["clean demos (expert)"]
     fig, (curve, bars) = plt.subplots(1, 2, figsize=(12, 4.4), gridspec_kw={"width_ratios": [1, 1.6]})
-    colours = {"GET": "tab:blue", "ET": "tab:orange", "GET, 19 hands": "tab:green"}
+    colours = {family: colour for family, (_, _, colour) in FAMILIES.items()}
     for family, means in result["rounds"].items():
         if means:
             curve.plot(list(means), list(means.values()), "o-", color=colours[family], label=family)

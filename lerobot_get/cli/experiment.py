@@ -59,13 +59,17 @@ def cmd_experiment_dataset_size(args) -> None:
 
     extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
     result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
+    _print_curves(args, result, f"train hands (order {' '.join(result['order'])}); dataset_size.json", "hands")
+
+
+def _print_curves(args, result: dict, what: str, unit: str) -> None:
+    """A curve experiment's result: JSON, or one line per row of New Graph deg/s at each x."""
     if args.json:
         print(json.dumps(result))
         return
-    print(f"New Graph deg/s (zero-shot) against train hands (order {' '.join(result['order'])}); "
-          f"dataset_size.json and .png in {result['config']['out']}")
+    print(f"New Graph deg/s (zero-shot) against {what} and .png in {result['config']['out']}")
     for row, curve in result["curves"].items():
-        print(f"  {row:7s} " + "  ".join(f"{n} hands {v[0]:5.2f} ± {v[1]:.2f}" for n, v in curve.items()))
+        print(f"  {row:7s} " + "  ".join(f"{x} {unit} {v[0]:5.2f} ± {v[1]:.2f}" for x, v in curve.items()))
 
 
 def cmd_experiment_data_hours(args) -> None:
@@ -73,13 +77,8 @@ def cmd_experiment_data_hours(args) -> None:
 
     extra = ({"hours": tuple(args.hours)} if args.hours else {}) | ({} if args.rows else {"rows": ("GET",)})
     result = data_hours(_experiment_config(args, **extra), progress=not args.json)
-    if args.json:
-        print(json.dumps(result))
-        return
-    print(f"New Graph deg/s (zero-shot) against demo hours per train hand, {result['samples_per_run']} samples per "
-          f"run; data_hours.json and .png in {result['config']['out']}")
-    for row, curve in result["curves"].items():
-        print(f"  {row:7s} " + "  ".join(f"{h} h {v[0]:5.2f} ± {v[1]:.2f}" for h, v in curve.items()))
+    _print_curves(args, result, f"demo hours per train hand, {result['samples_per_run']} samples per run; "
+                  "data_hours.json", "h")
 
 
 def cmd_experiment_zero_shot(args) -> None:

@@ -430,6 +430,50 @@ def plot_table1(table: dict, path: Path) -> Path:
     return path
 
 
+def _new_graph_point(config: ExperimentConfig, row: str, seed: int, folder: Path, train: list[str],
+                     episodes: list[int] | None, subset: dict | None, hands: list[str], bar: tqdm) -> dict:
+    """Train (or find) one run on part of the dataset and score it on the New Graph ``hands``."""
+    checkpoint = train_run(config, row, seed, folder, train, episodes, subset)
+    scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)
+    deg, drops = _category_scores(scores, hands)
+    return {"row": row, "seed": seed, "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)}
+
+
+def _curves(points: list[dict], key: str, values: list, rows: tuple[str, ...], name) -> dict:
+    """row -> ``name(value)`` -> [mean, std] over seeds of the points' New Graph deg/s at each ``key`` value."""
+    return {row: {name(v): _mean_std([p["new_graph"] for p in points if p["row"] == row and p[key] == v])
+                  for v in values} for row in rows}
+
+
+def plot_curves(result: dict, path: Path, xlabel: str, title: str, log_x: bool = False) -> Path:
+    """New Graph deg/s against the curves' x (train hands, demo hours), one line per row, error bars = std
+    over seeds."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for row, curve in result["curves"].items():
+        ax.errorbar([float(x) for x in curve], [v[0] for v in curve.values()], yerr=[v[1] for v in curve.values()],
+                    marker="o", capsize=3, label=row)
+    if log_x:
+        ax.set_xscale("log")
+        xs = sorted({float(x) for curve in result["curves"].values() for x in curve})
+        ax.set_xticks(xs, [f"{x:g}" for x in xs])
+        ax.minorticks_off()
+    seeds = max(p["seed"] for p in result["points"]) + 1
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("New Graph deg/s (zero-shot)")
+    ax.set_title(f"{title} ({seeds} seed(s))")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
     """Fig. 5: New Graph deg/s against the number of train hands (nested sets, ``size_order``), one
     budget for every run; the run on every train hand is Table 1's (same folder). Writes
@@ -452,46 +496,17 @@ def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
         folder = run_folder(out, row, seed, None if every else f"{n}hands")
         bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
         episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
-        checkpoint = train_run(config, row, seed, folder, train, episodes)
-        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
-                                config.threads, bar)
-        deg, drops = _category_scores(scores, hands)
-        points.append({"hands": n, "train_hands": train, "row": row, "seed": seed,
-                       "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)})
+        points.append({"hands": n, "train_hands": train}
+                      | _new_graph_point(config, row, seed, folder, train, episodes, None, hands, bar))
     bar.close()
-    curves = {row: {str(n): _mean_std([p["new_graph"] for p in points if p["row"] == row and p["hands"] == n])
-                    for n in sorted(config.sizes)} for row in config.rows}
-    result = {"curves": curves, "points": points, "order": order, "new_graph_hands": hands,
+    result = {"curves": _curves(points, "hands", sorted(config.sizes), config.rows, str), "points": points,
+              "order": order, "new_graph_hands": hands,
               "command": _command("dataset-size", config, ["--rows", *config.rows, "--sizes",
                                                            *map(str, config.sizes)]),
               "protocol": config.protocol(), "config": asdict(config)}
     write_atomic(out / "dataset_size.json", json.dumps(result, indent=1))
-    plot_dataset_size(result, out / "dataset_size.png")
+    plot_curves(result, out / "dataset_size.png", "train hands", "Fig. 5 at CPU scale: training-set size")
     return result
-
-
-def plot_dataset_size(result: dict, path: Path) -> Path:
-    """New Graph deg/s against train hands, one line per row, error bars = std over seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    for row, curve in result["curves"].items():
-        sizes = [int(n) for n in curve]
-        ax.errorbar(sizes, [v[0] for v in curve.values()], yerr=[v[1] for v in curve.values()], marker="o",
-                    capsize=3, label=row)
-    seeds = max(p["seed"] for p in result["points"]) + 1
-    ax.set_xlabel("train hands")
-    ax.set_ylabel("New Graph deg/s (zero-shot)")
-    ax.set_title(f"Fig. 5 at CPU scale: training-set size ({seeds} seed(s))")
-    ax.axhline(0, color="black", linewidth=0.6)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
 
 
 def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -> list[int]:
@@ -518,9 +533,9 @@ def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -
 
 def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
     """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested, counted
-    as ``demos collect --hours`` counts them), one
-    budget for every run: how many hours to collect. The run on the whole dataset is Table 1's (same
-    folder). Writes data_hours.json (``points`` per run, ``curves`` row -> hours -> [mean, std]) and .png."""
+    as ``demos collect --hours`` counts them), one budget for every run: how many hours to collect. The
+    run on the whole dataset is Table 1's (same folder). Writes data_hours.json (``points`` per run,
+    ``curves`` row -> hours -> [mean, std]) and .png."""
     out = Path(config.out)
     split = splits(config)
     hands = scored(config, split)["new_graph"]
@@ -534,48 +549,16 @@ def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
         every = len(episodes) == len(lengths)
         folder = run_folder(out, row, seed, None if every else f"{hours:g}h")
         bar.set_postfix_str(f"training {row} seed {seed} on {hours:g} h per hand")
-        checkpoint = train_run(config, row, seed, folder, split["train"], None if every else episodes,
-                               None if every else {"hours_per_hand": hours})
-        scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(),
-                                config.threads, bar)
-        deg, drops = _category_scores(scores, hands)
-        points.append({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes), "row": row, "seed": seed,
-                       "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)})
+        points.append({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes)}
+                      | _new_graph_point(config, row, seed, folder, split["train"], None if every else episodes,
+                                         None if every else {"hours_per_hand": hours}, hands, bar))
     bar.close()
-    curves = {row: {f"{h:g}": _mean_std([p["new_graph"] for p in points
-                                         if p["row"] == row and p["hours_per_hand"] == h])
-                    for h in sorted(config.hours)} for row in config.rows}
-    result = {"curves": curves, "points": points, "train_hands": split["train"], "new_graph_hands": hands,
+    result = {"curves": _curves(points, "hours_per_hand", sorted(config.hours), config.rows, lambda h: f"{h:g}"),
+              "points": points, "train_hands": split["train"], "new_graph_hands": hands,
               "samples_per_run": config.steps * config.batch_size,
               "command": _command("data-hours", config, ["--rows", *config.rows, "--hours", *map(str, config.hours)]),
               "protocol": config.protocol(), "config": asdict(config)}
     write_atomic(out / "data_hours.json", json.dumps(result, indent=1))
-    plot_data_hours(result, out / "data_hours.png")
+    plot_curves(result, out / "data_hours.png", f"demo hours per train hand ({len(split['train'])} hands)",
+                f"Data hours at {result['samples_per_run'] // 1000}k samples per run", log_x=True)
     return result
-
-
-def plot_data_hours(result: dict, path: Path) -> Path:
-    """New Graph deg/s against demo hours per train hand, one line per row, error bars = std over seeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    for row, curve in result["curves"].items():
-        ax.errorbar([float(h) for h in curve], [v[0] for v in curve.values()], yerr=[v[1] for v in curve.values()],
-                    marker="o", capsize=3, label=row)
-    seeds = max(p["seed"] for p in result["points"]) + 1
-    ax.set_xscale("log")
-    hours = sorted({float(h) for curve in result["curves"].values() for h in curve})
-    ax.set_xticks(hours, [f"{h:g}" for h in hours])
-    ax.minorticks_off()
-    ax.set_xlabel(f"demo hours per train hand ({len(result['train_hands'])} hands)")
-    ax.set_ylabel("New Graph deg/s (zero-shot)")
-    ax.set_title(f"Data hours at {result['samples_per_run'] // 1000}k samples per run ({seeds} seed(s))")
-    ax.axhline(0, color="black", linewidth=0.6)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
