@@ -17,6 +17,7 @@ hand's score is kept as soon as it is measured. Layout of ``out``::
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -206,10 +207,24 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
     return final
 
 
+def _weights_digest(spec: str, hand_id: str) -> str:
+    """SHA-256 of the weights ``spec`` scores ``hand_id`` with: a checkpoint's ``model.safetensors``, or the
+    hand's shipped expert ``policy.pt``."""
+    from lerobot_get.experts.policy import resolve_expert
+
+    path = Path(spec.removeprefix("get:")) / "model.safetensors" if spec.startswith("get:") else \
+        resolve_expert(spec + hand_id if spec == "expert:" else spec)
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, threads: int = 2,
                    bar: tqdm | None = None) -> dict:
     """Score ``spec`` (``get:CHECKPOINT``, or ``expert:`` for each hand's own expert) on each hand with
-    ``protocol`` (``ExperimentConfig.protocol()``), keeping each hand's result in ``path`` as it finishes."""
+    ``protocol`` (``ExperimentConfig.protocol()``), keeping each hand's result in ``path`` as it finishes.
+
+    A kept result is reused only while the weights are the ones it was scored with (``weights_sha256``;
+    results kept before it was recorded are reused as they are): another checkpoint under the same name,
+    or a re-shipped expert, is scored again."""
     from lerobot_get.eval.sim_policy import policy_factory
     from lerobot_get.sim.evaluate import evaluate
 
@@ -218,12 +233,15 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
         raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
     path.parent.mkdir(parents=True, exist_ok=True)
     for hand_id in hands:
-        if hand_id not in saved["hands"]:
+        digest = _weights_digest(spec, hand_id)
+        kept = saved["hands"].get(hand_id)
+        if kept is None or kept.get("weights_sha256", digest) != digest:
             factory = policy_factory(spec + hand_id if spec == "expert:" else spec)
             start = time.perf_counter()
             result = evaluate(get_hand(hand_id), factory, envs=protocol["envs"], steps=protocol["steps"],
                               seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
-            saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1)}
+            saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1),
+                                                "weights_sha256": digest}
             write_atomic(path, json.dumps(saved, indent=1))
         if bar is not None:
             bar.update(1)

@@ -244,5 +244,24 @@ def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_g
     assert table["config"]["trained_on"] == {"GET": ["001", "009"]}  # Training: hands it learned from
     assert "Hands: Training 001; New Graph 004; New Geo 590; New Graph & Geo 580" in printed
     assert (out / "zero_shot.png").stat().st_size > 10_000
+
+    # the same name on other weights is scored again; the same weights are not
+    import shutil
+
+    from safetensors.torch import load_file, save_file
+
+    scored = json.loads((out / "GET" / "eval.json").read_text())["hands"]
+    other = tmp_path / "other_get"
+    shutil.copytree(trained_get, other)
+    weights = load_file(other / "model.safetensors")
+    save_file({k: v + 0.01 if v.is_floating_point() else v for k, v in weights.items()}, other / "model.safetensors")
+    for checkpoint, rescored in ((trained_get, False), (other, True)):
+        written = (out / "GET" / "eval.json").stat().st_mtime_ns
+        assert main(["experiment", "zero-shot", "--policy", f"GET={checkpoint}", "--hands-per-category", "1",
+                     "--envs", "2", "--eval-steps", "8", "--threads", "1", "--out", str(out)]) == 0
+        assert ((out / "GET" / "eval.json").stat().st_mtime_ns != written) == rescored
+        again = json.loads((out / "GET" / "eval.json").read_text())["hands"]
+        assert all((again[h]["weights_sha256"] != scored[h]["weights_sha256"]) == rescored for h in scored)
+    capsys.readouterr()
     assert main(["experiment", "zero-shot", "--policy", "GET", "--out", str(out)]) == 2
     assert "expected NAME=CHECKPOINT" in capsys.readouterr().err
