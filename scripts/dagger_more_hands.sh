@@ -7,7 +7,8 @@
 #   DAGGER_DIR=outputs/milestone/dagger19 scripts/dagger_more_hands.sh \
 #     outputs/milestone/dagger/round10_get/checkpoints/last/pretrained_model outputs/milestone/dagger/round10_all 6 2500 \
 #     "001 002 006 009 010 011 021 022 026 103" "003 007 012 013 014 023 051 095 119"
-# Environment: DAGGER_DIR (required), THREADS (default 2).
+# Environment: DAGGER_DIR (required), THREADS (default 2), EXPERTS (folder of <hand>/policy.pt that label the
+# new hands and every round; default the shipped experts).
 set -u
 cd "$(dirname "$0")/.."
 export HF_HUB_OFFLINE=1 MUJOCO_GL=egl
@@ -20,7 +21,7 @@ mkdir -p $R
 if [ ! -f $R/new_demos.json ]; then
   rm -rf $R/new_demos $R/new_demos.parts
   $LG demos collect --hands $new --hours 0.2 --envs 36 --threads $THREADS --action-noise 0.2 --out $R/new_demos \
-    --json > $R/new_demos.part 2> $R/new_demos.log || exit 1
+    ${EXPERTS:+--experts $EXPERTS} --json > $R/new_demos.part 2> $R/new_demos.log || exit 1
   mv $R/new_demos.part $R/new_demos.json
 fi
 if [ ! -f $R/base/meta/embodiments.json ]; then

@@ -4,7 +4,7 @@
 #   scripts/dagger_rounds.sh START_CHECKPOINT BASE_DATASET ROUNDS STEPS
 # Environment: DAGGER_DIR (default outputs/milestone/dagger; one folder per student family, e.g. ET's),
 # HANDS (default the 10 train hands of the first experts), THREADS (default 2; 1 lets another one-thread
-# job use the second core).
+# job use the second core), EXPERTS (the labelling experts' folder of <hand>/policy.pt; default the shipped).
 set -u
 cd "$(dirname "$0")/.."
 export HF_HUB_OFFLINE=1 MUJOCO_GL=egl
@@ -21,7 +21,8 @@ collect() {  # round r's data: STUDENT drives every training hand; its summary s
   [ -f $R/round${r}_collect.json ] && return
   rm -rf $d $d.parts
   local start=$(date +%s)
-  $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads $THREADS --student $2 --seed $r --out $d --json \
+  $LG demos collect --hands $HANDS --hours 0.1 --envs 18 --threads $THREADS --student $2 --seed $r --out $d \
+    ${EXPERTS:+--experts $EXPERTS} --json \
     > $R/round${r}_collect.part 2> $R/round${r}_collect.log || exit 1
   mv $R/round${r}_collect.part $R/round${r}_collect.json
   echo "round $r collect $(( $(date +%s) - start )) s" >> $R/times.txt
