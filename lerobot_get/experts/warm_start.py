@@ -23,32 +23,22 @@ from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 
-def _placements(hand: Hand) -> set[tuple[str, str]]:
-    """Each joint as (motor id, kind of its parent link): the short thumb's motor 15 sits on a ``thumb_pip``,
-    the full thumb's on a ``thumb_dip``, so the two are different joints although they share a motor (an
-    extended link keeps its kind)."""
-    kind = {link.name: link.kind for link in hand.links}
-    return {(j.name, kind[j.parent_link]) for j in hand.joints}
-
-
 def graph_distance(a: Hand, b: Hand) -> int:
-    """Joints (motor on its parent link) in one hand only, plus links extended in one hand only. A motor
-    that sits on another link in the other hand counts twice: removed there, added here."""
+    """Motors present in one hand only, plus links extended in one hand only."""
     extended = [{link.name for link in h.links if link.extended} for h in (a, b)]
-    return len(_placements(a) ^ _placements(b)) + len(extended[0] ^ extended[1])
+    return len(set(a.joint_names) ^ set(b.joint_names)) + len(extended[0] ^ extended[1])
 
 
 def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path]:
-    """The shipped expert to start ``hand`` from: one whose hand has every joint of ``hand`` on the same link
-    if any does (then no joint starts blind and a short thumb starts from a short thumb's gait), the fewest
-    graph differences, then the lowest id; never ``hand``'s own."""
+    """The shipped expert to start ``hand`` from: one whose hand has every motor of ``hand`` if any does
+    (then no joint starts blind), the fewest graph differences, then the lowest id; never ``hand``'s own."""
     candidates = []
     for manifest in sorted(Path(root).glob("*/manifest.json")):
         source_id = manifest.parent.name
         if source_id == hand.id or not manifest.with_name("policy.pt").exists():
             continue
         source = get_hand(source_id)
-        covers = _placements(hand) <= _placements(source)
+        covers = set(hand.joint_names) <= set(source.joint_names)
         candidates.append((not covers, graph_distance(hand, source), source.id, source,
                            manifest.with_name("policy.pt")))
     if not candidates:

@@ -37,12 +37,9 @@ def _shipped(hand_id: str):
 
 
 def test_nearest_expert_covers_every_motor_and_prefers_the_closest_graph():
-    # a short thumb's motor 15 sits on thumb_pip, a full thumb's on thumb_dip: the short-thumb hands start
-    # from the short-thumb expert that has all their joints (119), not from their full-thumb twins
+    # the short-thumb train hands start from their full-thumb twins (one motor more: 14)
     assert {h: nearest_expert(get_hand(h))[0].id for h in ("120", "124", "129", "221", "139")} == {
-        "120": "119", "124": "119", "129": "119", "221": "119", "139": "119"}
-    assert graph_distance(get_hand("120"), get_hand("002")) == 3  # motor 14 gone, motor 15 moved
-    assert graph_distance(get_hand("120"), get_hand("119")) == 1  # motor 11 gone
+        "120": "002", "124": "006", "129": "011", "221": "103", "139": "021"}
     source, path = nearest_expert(get_hand("002"))  # never its own expert
     assert source.id == "001" and path == SHIPPED_EXPERTS / "001" / "policy.pt"
     assert set(get_hand("003").joint_names) <= set(nearest_expert(get_hand("003"))[0].joint_names)
