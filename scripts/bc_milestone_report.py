@@ -23,9 +23,10 @@ import numpy as np
 from lerobot_get.experts.policy import list_experts
 
 # student family -> its DAgger folder under --runs, the rounds its first student had already done (the
-# 19-hand GET starts from the 10-hand GET after 10 rounds), its colour in the picture
+# 19-hand GET starts from the 10-hand GET after 10 rounds, the 24-hand GET from the 19-hand one after
+# 16), its colour in the picture
 FAMILIES = {"GET": ("dagger", 0, "tab:blue"), "ET": ("dagger_et", 0, "tab:orange"),
-            "GET, 19 hands": ("dagger19", 10, "tab:green")}
+            "GET, 19 hands": ("dagger19", 10, "tab:green"), "GET, 24 hands": ("dagger24", 16, "tab:red")}
 
 
 def deg_per_s_by_hand(path: Path) -> dict[str, float]:
@@ -111,11 +112,11 @@ def plot(result: dict, hands: list[str], path: Path) -> None:
     bars.set_xlabel("training hand")
     bars.set_ylabel("cube yaw rate (deg/s)")
     bars.grid(axis="y", alpha=0.3)
-    bars.legend(fontsize=8, ncol=3, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    bars.legend(fontsize=8, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14))
     fig.suptitle("Students (small preset) on the training hands while driving them "
                  "(18 × 20 s randomised episodes per hand)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=110, bbox_inches="tight")
 
 
 if __name__ == "__main__":
