@@ -83,8 +83,10 @@ class ExpertConfig:
     threads: int = 2
     checkpoint_minutes: float = 3.0
     eval_minutes: float = 1.5
-    eval_envs: int = 64  # quick evaluations for the learning curve
-    eval_steps: int = 200
+    eval_envs: int = 64  # quick evaluations for the learning curve and --stop-at
+    # one whole 20 s episode: gaits slow down late in an episode, so the first 10 s read up to 2.6 deg/s
+    # above the final score (008: 13.55 in 10 s, 10.95 in 25 s) and stopped runs below the bar
+    eval_steps: int = 400
     final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
     final_eval_steps: int = 500
     task: TaskConfig = field(default_factory=expert_task)
