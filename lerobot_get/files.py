@@ -1,7 +1,9 @@
-"""Writing artifacts safely: a failure never leaves half a file, and files get normal permissions."""
+"""Writing artifacts safely (a failure never leaves half a file, and files get normal permissions), and
+naming a file by its content."""
 
 from __future__ import annotations
 
+import hashlib
 import os
 import tempfile
 from pathlib import Path
@@ -30,3 +32,8 @@ def write_atomic(path: Path, data: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def file_sha256(path: Path) -> str:
+    """Hex SHA-256 of a file's bytes: which weights a dataset or a kept score was made with."""
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -12,7 +12,8 @@ from lerobot_get.paths import SHIPPED_EXPERTS
 
 
 def cmd_demos_collect(args) -> None:
-    from lerobot_get.datasets.collect import CollectConfig, collect, file_sha256
+    from lerobot_get.datasets.collect import CollectConfig, collect
+    from lerobot_get.files import file_sha256
 
     with config_errors():  # CollectConfig checks --hours, --envs, --seed, --threads, --action-noise
         config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,

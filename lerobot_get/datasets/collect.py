@@ -10,7 +10,6 @@ collection is identical to an uninterrupted one. When every part is there they a
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 import shutil
@@ -31,7 +30,7 @@ from lerobot_get.datasets.embodiments import (
 from lerobot_get.datasets.merge import merge_demos
 from lerobot_get.datasets.schema import FEATURES, empty_frames
 from lerobot_get.experts.policy import ExpertPolicy
-from lerobot_get.files import write_atomic
+from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import Hand, hand_code
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
@@ -70,10 +69,6 @@ def parts_dir(out: Path) -> Path:
 
 def part_dir(out: Path, hand: Hand, round_index: int) -> Path:
     return parts_dir(out) / hand.id / f"round-{round_index:04d}"
-
-
-def file_sha256(path: Path) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
 def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...], episodes: int,

@@ -17,7 +17,6 @@ hand's score is kept as soon as it is measured. Layout of ``out``::
 
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import shutil
@@ -33,7 +32,7 @@ from tqdm import tqdm
 from lerobot_get.datasets.embodiments import check_dataset
 from lerobot_get.errors import LerobotGetError
 from lerobot_get.experts.policy import list_experts
-from lerobot_get.files import write_atomic
+from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set, split_set_names
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
@@ -207,14 +206,14 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
     return final
 
 
-def _weights_digest(spec: str, hand_id: str) -> str:
-    """SHA-256 of the weights ``spec`` scores ``hand_id`` with: a checkpoint's ``model.safetensors``, or the
-    hand's shipped expert ``policy.pt``."""
+def _weights_file(hand_spec: str) -> Path:
+    """The weights ``hand_spec`` (``get:CHECKPOINT``, ``expert:ID``) scores with: a checkpoint's
+    ``model.safetensors``, or the shipped expert's ``policy.pt``."""
     from lerobot_get.experts.policy import resolve_expert
 
-    path = Path(spec.removeprefix("get:")) / "model.safetensors" if spec.startswith("get:") else \
-        resolve_expert(spec + hand_id if spec == "expert:" else spec)
-    return hashlib.sha256(path.read_bytes()).hexdigest()
+    if hand_spec.startswith("get:"):
+        return Path(hand_spec.removeprefix("get:")) / "model.safetensors"
+    return resolve_expert(hand_spec)
 
 
 def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, threads: int = 2,
@@ -232,11 +231,16 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
     if saved["protocol"] != protocol:
         raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
     path.parent.mkdir(parents=True, exist_ok=True)
+    digests: dict[Path, str] = {}  # a checkpoint scored on every hand is hashed once
     for hand_id in hands:
-        digest = _weights_digest(spec, hand_id)
+        hand_spec = spec + hand_id if spec == "expert:" else spec
+        weights = _weights_file(hand_spec)
+        if weights not in digests:
+            digests[weights] = file_sha256(weights)
+        digest = digests[weights]
         kept = saved["hands"].get(hand_id)
         if kept is None or kept.get("weights_sha256", digest) != digest:
-            factory = policy_factory(spec + hand_id if spec == "expert:" else spec)
+            factory = policy_factory(hand_spec)
             start = time.perf_counter()
             result = evaluate(get_hand(hand_id), factory, envs=protocol["envs"], steps=protocol["steps"],
                               seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
