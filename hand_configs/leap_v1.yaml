@@ -197,3 +197,9 @@ side_joints: ["0", "4", "8"]
 # kinematics, curls the fingers around a 7.5 cm cube resting on the palm. Removed joints drop out.
 grasp_pose: {"1": 0.3, "0": 0.0, "2": 1.58, "3": 0.71, "5": 0.3, "4": 0.0, "6": 1.58, "7": 0.71,
              "9": 0.3, "8": 0.0, "10": 1.58, "11": 0.71, "12": 0.057, "13": 1.073, "14": 1.228, "15": 1.35}
+# The 3-joint thumb (thumb_dip removed, motor 15 at joint 14's place) replaces the thumb's entries.
+# With the whole thumb's angles (its base, motor 12, at 0.06 rad) the grasps hold 2.3 fingertips on the
+# cube and leave motor 15 0.2 rad of flexion; this pose, from a grid search on hand 124's grasp cache,
+# turns the base to 1.1 rad: 2.65 fingertips on the cube, 0.6-0.9 rad left on each thumb joint. Hand 124
+# learned to the bar (12.70 against 10.50 deg/s): docs/experts.md, *A grasp pose for the short thumb*.
+short_thumb_grasp_pose: {"12": 1.1, "13": 1.073, "15": 1.1}

@@ -240,7 +240,9 @@ class ExpertTraining:
         self.identity = {"hand": hand.id, "seed": seed, "num_envs": config.num_envs,
                          "steps_per_env": config.steps_per_env, "actor_hidden": list(config.actor_hidden),
                          "critic_hidden": list(config.critic_hidden), "reward": asdict(self.task_config.reward),
-                         "warm_start": self.warm_start and self.warm_start["hand"]}
+                         "warm_start": self.warm_start and self.warm_start["hand"],
+                         # episodes start from grasps around this pose: another pose is another task
+                         "grasp_pose": [round(float(a), 4) for a in hand.grasp_pose]}
         self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
                       "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         self.steps_per_iteration = config.num_envs * config.steps_per_env

@@ -70,6 +70,7 @@ class BaseHand:
     extended_rgba: tuple[float, ...]
     tip_rgba: tuple[float, ...]
     grasp_pose: dict[str, float]
+    short_thumb_grasp_pose: dict[str, float]
     side_joints: tuple[str, ...]
 
     def finger_of_joint(self, name: str) -> str:
@@ -138,5 +139,6 @@ def base_hand() -> BaseHand:
         extended_rgba=tuple(raw["extended_rgba"]),
         tip_rgba=tuple(raw["tip_rgba"]),
         grasp_pose={str(k): float(v) for k, v in raw["grasp_pose"].items()},
+        short_thumb_grasp_pose={str(k): float(v) for k, v in raw["short_thumb_grasp_pose"].items()},
         side_joints=tuple(str(j) for j in raw["side_joints"]),
     )

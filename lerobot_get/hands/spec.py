@@ -112,9 +112,18 @@ class Hand:
 
     @property
     def grasp_pose(self) -> np.ndarray:
-        """The canonical in-palm cube grasp for the joints present, clipped to their limits."""
-        pose = base_hand().grasp_pose
+        """The canonical in-palm cube grasp for the joints present, clipped to their limits (rad, (dof,)).
+
+        A 3-joint thumb (motor 14 removed, motor 15 at its place) has its own thumb pose, as in GET-Zero.
+        """
+        base = base_hand()
+        pose = base.grasp_pose | (base.short_thumb_grasp_pose if self.has_short_thumb else {})
         return np.clip([pose[j.name] for j in self.joints], self.lower, self.upper)
+
+    @property
+    def has_short_thumb(self) -> bool:
+        """The 3-joint thumb: thumb_dip removed, motor 15 drives the tip from thumb_pip."""
+        return "15" in self._index and "14" not in self._index
 
     @property
     def flexion_mask(self) -> np.ndarray:

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import time
 from contextlib import closing
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +22,8 @@ from lerobot_get.experts.farm import farm, parse_shard
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.experts.vec_env import RotationVecEnv
-from lerobot_get.hands import get_hand
+from lerobot_get.hands import get_hand, spec
+from lerobot_get.hands.base import base_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.sim.task import CubeRotation, TaskConfig
 
@@ -49,7 +51,7 @@ def test_vec_env_contract(small_grasps):
 
 
 @pytest.mark.slow
-def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
+def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys, monkeypatch):
     hand = get_hand("139")
     out = tmp_path / "run"
     first = train_expert(hand, out, seed=1, iterations=2, config=ExpertConfig(**TINY), progress=False)
@@ -64,6 +66,13 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys):
     with pytest.raises(ExpertError, match="holds a run of"):  # another reward is another experiment
         train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY, task=TaskConfig()),
                      progress=False)
+    with monkeypatch.context() as patch:  # another grasp pose for 139's 3-joint thumb is another task
+        base = base_hand()
+        moved = replace(base, short_thumb_grasp_pose={"12": 1.0, "13": 1.0, "15": 1.0})
+        patch.setattr(spec, "base_hand", lambda: moved)
+        with pytest.raises(ExpertError, match="holds a run of"):
+            train_expert(get_hand("139"), out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY),
+                         progress=False)
     (out / "progress.json").unlink()  # only a mirror: the checkpoint carries the run's state
     resumed = train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
     assert resumed["iterations"] == 4 and resumed["env_steps"] == 4 * 16 * 4

@@ -8,7 +8,15 @@ import pytest
 
 from lerobot_get.conventions import ACTION_SCALE, CONTROL_DT
 from lerobot_get.hands import get_hand
-from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, cache_path, generate_grasps, load_grasps
+from lerobot_get.hands.base import base_hand
+from lerobot_get.sim.grasps import (
+    FINGERTIP_KINDS,
+    GraspSearch,
+    cache_path,
+    generate_grasps,
+    load_grasps,
+    touching_bodies,
+)
 from lerobot_get.sim.task import SCALE_BUCKETS, CubeRotation, RewardWeights, TaskConfig, yaw_delta
 
 
@@ -305,3 +313,33 @@ def test_hand_without_grasps_is_a_clear_error():
 
     with pytest.raises(SimError, match="hand 139: no stable grasp found for cube scale 0.9 in 1 attempts"):
         generate_grasps(get_hand("139"), search=GraspSearch(attempts=1, noise=0.0, closure=-1.0), progress=False)
+
+
+def test_short_thumb_grasps_start_from_the_short_thumbs_own_pose(small_grasps):
+    short, full = get_hand("124"), get_hand("006")  # 006 is 124 with the whole thumb
+    assert short.has_short_thumb and not full.has_short_thumb
+    short_pose, full_pose = (dict(zip(h.joint_names, h.grasp_pose)) for h in (short, full))
+    for joint, angle in base_hand().short_thumb_grasp_pose.items():
+        assert short_pose[joint] == pytest.approx(angle)
+    assert {j: full_pose[j] for j in ("12", "13", "14", "15")} == pytest.approx(
+        {j: base_hand().grasp_pose[j] for j in ("12", "13", "14", "15")})
+    assert {j: a for j, a in short_pose.items() if j not in ("12", "13", "15")} == pytest.approx(
+        {j: a for j, a in full_pose.items() if j not in ("12", "13", "14", "15")})
+
+    # With the whole thumb's angles the 3-joint thumb held 2.27 fingertips on the cube per grasp (1,280
+    # attempts, docs/experts.md); with its own pose the shortened thumb opposes the fingers and more touch.
+    grasps = small_grasps("124")
+    with closing(CubeRotation(short, grasps, 1, seed=0)) as env:
+        model = env.model
+        thumb_tip = next(model.body(lk.name).id for lk in short.links if lk.kind == "thumb_fingertip")
+        fingertips = {model.body(lk.name).id for lk in short.links if lk.kind in FINGERTIP_KINDS}
+        thumb_on_cube, tips_on_cube = [], []
+        for scale in SCALE_BUCKETS:
+            env.sim.set_cube(0, scale, 0.05, 1.0, np.zeros(3))
+            for row in grasps[scale]:
+                env.sim.set_grasps(np.array([0]), row[None])
+                touching = touching_bodies(model, env.sim.forward(0), model.body("cube").id)
+                thumb_on_cube.append(thumb_tip in touching)
+                tips_on_cube.append(len(touching & fingertips))
+    assert np.mean(thumb_on_cube) >= 0.9
+    assert np.mean(tips_on_cube) >= 2.5
