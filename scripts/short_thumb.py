@@ -10,17 +10,26 @@ surface that the thumb tip's collision geoms come within 8 mm of from outside. P
 object per hand.
 
     python scripts/short_thumb.py 120 002 123 010 124 006 129 011 221 103 139 021
+
+With ``--grid``, the first hand's grasp cache instead for each 3-joint-thumb pose of a grid over
+motors 12, 13 and 15 (the search that chose ``short_thumb_grasp_pose`` in hand_configs/leap_v1.yaml):
+
+    python scripts/short_thumb.py 124 --grid
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 
-from lerobot_get.hands import get_hand
+from lerobot_get.hands import get_hand, spec
+from lerobot_get.hands.base import base_hand
+from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.grasps import FINGERTIP_KINDS, GraspSearch, generate_grasps, touching_bodies
 from lerobot_get.sim.scene import CUBE_SIZE, build_scene
@@ -29,8 +38,7 @@ from lerobot_get.sim.task import SCALE_BUCKETS
 THUMB = ("12", "13", "14", "15")
 
 
-def grasp_report(hand_id: str, physics: str = "fast", search: GraspSearch = GraspSearch()) -> dict:
-    hand = get_hand(hand_id)
+def grasp_report(hand: Hand, physics: str = "fast", search: GraspSearch = GraspSearch()) -> dict:
     grasps, stats = generate_grasps(hand, physics, search, threads=1, progress=False)
     model = build_scene(hand, physics).compile()
     rows = np.concatenate([grasps[s] for s in SCALE_BUCKETS])
@@ -71,8 +79,7 @@ def grasp_report(hand_id: str, physics: str = "fast", search: GraspSearch = Gras
             "pose": {j: round(float(v), 3) for j, v in zip(hand.joint_names, hand.grasp_pose)}}
 
 
-def thumb_reach(hand_id: str, samples: int = 20000, band: float = 0.008, seed: int = 0) -> dict:
-    hand = get_hand(hand_id)
+def thumb_reach(hand: Hand, samples: int = 20000, band: float = 0.008, seed: int = 0) -> dict:
     model = build_scene(hand, "fast").compile()
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
@@ -106,9 +113,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("hands", nargs="+")
     parser.add_argument("--physics", default="fast")
+    parser.add_argument("--grid", action="store_true", help="grid over the 3-joint thumb's grasp pose")
     args = parser.parse_args()
+    if args.grid:
+        pose_grid(args.hands[0], args.physics)
+        return
     for hand_id in args.hands:
-        print(json.dumps(grasp_report(hand_id, args.physics) | thumb_reach(hand_id)), flush=True)
+        hand = get_hand(hand_id)
+        print(json.dumps(grasp_report(hand, args.physics) | thumb_reach(hand)), flush=True)
+
+
+def pose_grid(hand_id: str, physics: str) -> None:
+    """One JSON line of grasp statistics per short-thumb pose (motors 12, 13, 15; rad) on ``hand_id``."""
+    hand, base = get_hand(hand_id), base_hand()
+    if not hand.has_short_thumb:
+        raise SystemExit(f"hand {hand_id} has the whole thumb: --grid varies the 3-joint thumb's pose")
+    keys = ("kept", "thumb_touches", "fingertips_on_cube_mean", "thumb_flexion_headroom_rad_median",
+            "cube_palm_normal_mm_median", "thumb_tip_gap_mm_median")
+    for pose in itertools.product([0.057, 0.6, 1.1, 1.57], [0.6, 1.073, 1.57], [0.8, 1.1, 1.35, 1.5]):
+        # the Hand reads its pose from the base description: swap in a base with this thumb pose
+        spec.base_hand = lambda pose=pose: replace(base, short_thumb_grasp_pose=dict(zip(("12", "13", "15"), pose)))
+        report = grasp_report(hand, physics)
+        print(json.dumps({"pose_12_13_15": list(pose)} | {k: report[k] for k in keys}), flush=True)
 
 
 if __name__ == "__main__":
