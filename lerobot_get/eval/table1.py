@@ -221,9 +221,11 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
     """Score ``spec`` (``get:CHECKPOINT``, or ``expert:`` for each hand's own expert) on each hand with
     ``protocol`` (``ExperimentConfig.protocol()``), keeping each hand's result in ``path`` as it finishes.
 
-    A kept result is reused only while the weights are the ones it was scored with (``weights_sha256``;
-    results kept before it was recorded are reused as they are): another checkpoint under the same name,
-    or a re-shipped expert, is scored again."""
+    A kept result is reused only while the weights and the hand's grasp pose are the ones it was scored
+    with (``weights_sha256``, ``grasp_pose``): another checkpoint under the same name, a re-shipped expert,
+    or a hand whose episodes now start around another pose, is scored again. Results kept before these
+    were recorded count as scored with the whole thumb's pose, which every hand had until the 3-joint
+    thumb got its own."""
     from lerobot_get.eval.sim_policy import policy_factory
     from lerobot_get.sim.evaluate import evaluate
 
@@ -238,14 +240,17 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
         if weights not in digests:
             digests[weights] = file_sha256(weights)
         digest = digests[weights]
+        hand = get_hand(hand_id)
+        pose = [round(float(a), 4) for a in hand.grasp_pose]
         kept = saved["hands"].get(hand_id)
-        if kept is None or kept.get("weights_sha256", digest) != digest:
+        if (kept is None or kept.get("weights_sha256", digest) != digest
+                or (kept["grasp_pose"] != pose if "grasp_pose" in kept else hand.has_short_thumb)):
             factory = policy_factory(hand_spec)
             start = time.perf_counter()
-            result = evaluate(get_hand(hand_id), factory, envs=protocol["envs"], steps=protocol["steps"],
+            result = evaluate(hand, factory, envs=protocol["envs"], steps=protocol["steps"],
                               seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
             saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1),
-                                                "weights_sha256": digest}
+                                                "weights_sha256": digest, "grasp_pose": pose}
             write_atomic(path, json.dumps(saved, indent=1))
         if bar is not None:
             bar.update(1)

@@ -265,3 +265,24 @@ def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_g
     capsys.readouterr()
     assert main(["experiment", "zero-shot", "--policy", "GET", "--out", str(out)]) == 2
     assert "expected NAME=CHECKPOINT" in capsys.readouterr().err
+
+
+def test_kept_scores_are_redone_when_a_hands_grasp_pose_moves(tmp_path):
+    from conftest import prime_grasps
+
+    from lerobot_get.eval.table1 import evaluate_hands
+
+    prime_grasps("001", "119")  # 119 has the 3-joint thumb, 001 the whole one
+    path, protocol = tmp_path / "eval.json", {"envs": 2, "steps": 8, "seed": 0, "physics": "fast"}
+    first = evaluate_hands("expert:", ["001", "119"], path, protocol, threads=1)
+    assert first["119"]["grasp_pose"][-3:] == pytest.approx([1.1, 1.073, 1.1])
+    # kept results written before the pose was recorded were scored with the whole thumb's pose:
+    # still 001's, no longer 119's
+    saved = json.loads(path.read_text())
+    for result in saved["hands"].values():
+        del result["grasp_pose"]
+        result["deg_per_s"] = -1.0
+    path.write_text(json.dumps(saved))
+    again = evaluate_hands("expert:", ["001", "119"], path, protocol, threads=1)
+    assert again["001"]["deg_per_s"] == -1.0 and "grasp_pose" not in again["001"]
+    assert again["119"]["deg_per_s"] == first["119"]["deg_per_s"] and "grasp_pose" in again["119"]
