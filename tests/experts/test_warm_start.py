@@ -110,13 +110,14 @@ def test_a_warm_started_run_begins_as_its_source_and_records_it(tmp_path, monkey
         train_expert(hand, out, iterations=1, resume=True, config=ExpertConfig(**TINY_WARM), progress=False)
 
     monkeypatch.setattr(train_module, "MAX_DROPS_PER_MIN", 1e9)
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", 1e9)  # no final score passes yet
     args = dict(seeds=1, iterations=5, config=ExpertConfig(**TINY_WARM), progress=False, warm_start=True,
                 stop_at=-1e9)  # any evaluation meets this stop
     summary, = farm(["139"], tmp_path / "farm", **args)
     manifest = tmp_path / "farm" / "139" / "seed0" / "manifest.json"
     done = json.loads(manifest.read_text())
     assert done["warm_start"]["hand"] == "021" and done["stopped_at_bar"] and done["iterations"] == 0
-    assert not done["passes"]  # a tiny network is below the real bar: the next farm run goes on
+    assert not done["passes"]  # stopped at the quick bar but below the final one: the next farm run goes on
     monkeypatch.setattr(train_module, "PASS_DEG_PER_S", -1e9)  # from now on every final score passes
     farm(["139"], tmp_path / "farm", **args)  # from the same warm start, until a new evaluation meets the stop
     extended = json.loads(manifest.read_text())
