@@ -132,7 +132,8 @@ def pose_grid(hand_id: str, physics: str) -> None:
             "cube_palm_normal_mm_median", "thumb_tip_gap_mm_median")
     for pose in itertools.product([0.057, 0.6, 1.1, 1.57], [0.6, 1.073, 1.57], [0.8, 1.1, 1.35, 1.5]):
         # the Hand reads its pose from the base description: swap in a base with this thumb pose
-        spec.base_hand = lambda pose=pose: replace(base, short_thumb_grasp_pose=dict(zip(("12", "13", "15"), pose)))
+        posed = replace(base, short_thumb_grasp_pose=dict(zip(("12", "13", "15"), pose)))
+        spec.base_hand = lambda posed=posed: posed
         report = grasp_report(hand, physics)
         print(json.dumps({"pose_12_13_15": list(pose)} | {k: report[k] for k in keys}), flush=True)
 

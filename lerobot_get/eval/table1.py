@@ -242,9 +242,10 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
         digest = digests[weights]
         hand = get_hand(hand_id)
         pose = [round(float(a), 4) for a in hand.grasp_pose]
-        kept = saved["hands"].get(hand_id)
-        if (kept is None or kept.get("weights_sha256", digest) != digest
-                or (kept["grasp_pose"] != pose if "grasp_pose" in kept else hand.has_short_thumb)):
+        kept = saved["hands"].get(hand_id) or {}
+        # kept before the pose was recorded: scored with the whole thumb's pose, a 3-joint thumb's no longer
+        kept_pose = kept.get("grasp_pose", None if hand.has_short_thumb else pose)
+        if not kept or kept.get("weights_sha256", digest) != digest or kept_pose != pose:
             factory = policy_factory(hand_spec)
             start = time.perf_counter()
             result = evaluate(hand, factory, envs=protocol["envs"], steps=protocol["steps"],
