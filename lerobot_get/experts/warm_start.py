@@ -19,6 +19,7 @@ import torch
 
 from lerobot_get.errors import ExpertError
 from lerobot_get.hands import get_hand
+from lerobot_get.hands.family import hand_split
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -30,21 +31,30 @@ def graph_distance(a: Hand, b: Hand) -> int:
 
 
 def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path]:
-    """The shipped expert to start ``hand`` from: one whose hand has every motor of ``hand`` if any does
-    (then no joint starts blind), the fewest graph differences, then the lowest id; never ``hand``'s own."""
+    """The shipped expert to start ``hand`` from, never ``hand``'s own: the same thumb (3 or 4 joints) if any
+    has it, then one whose hand has every motor of ``hand`` (then no joint starts blind), the fewest graph
+    differences, then the lowest id. A train-split hand starts only from train-split experts, so no held-out
+    hand shapes the teachers the zero-shot student learns from.
+
+    The thumb comes first because its grasp pose differs (``Hand.grasp_pose``): on hand 221 a 3-joint-thumb
+    source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8 (docs/experts.md).
+    """
+    train_only = hand_split(hand.id) == "train"
     candidates = []
     for manifest in sorted(Path(root).glob("*/manifest.json")):
         source_id = manifest.parent.name
-        if source_id == hand.id or not manifest.with_name("policy.pt").exists():
+        if (source_id == hand.id or not manifest.with_name("policy.pt").exists()
+                or (train_only and hand_split(source_id) != "train")):
             continue
         source = get_hand(source_id)
         covers = set(hand.joint_names) <= set(source.joint_names)
-        candidates.append((not covers, graph_distance(hand, source), source.id, source,
-                           manifest.with_name("policy.pt")))
+        candidates.append((source.has_short_thumb != hand.has_short_thumb, not covers,
+                           graph_distance(hand, source), source.id, source, manifest.with_name("policy.pt")))
     if not candidates:
-        raise ExpertError(f"no shipped expert under {root} to warm-start hand {hand.id} from")
-    best = min(candidates, key=lambda c: c[:3])
-    return best[3], best[4]
+        raise ExpertError(f"no shipped expert under {root} to warm-start hand {hand.id} from"
+                          + (" (a train hand starts only from train-split experts)" if train_only else ""))
+    best = min(candidates, key=lambda c: c[:4])
+    return best[4], best[5]
 
 
 def source_hand(policy: Path) -> Hand:

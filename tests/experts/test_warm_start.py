@@ -36,16 +36,37 @@ def _shipped(hand_id: str):
     return torch.jit.load(str(SHIPPED_EXPERTS / hand_id / "policy.pt"))
 
 
-def test_nearest_expert_covers_every_motor_and_prefers_the_closest_graph():
-    # the short-thumb train hands start from their full-thumb twins (one motor more: 14)
-    assert {h: nearest_expert(get_hand(h))[0].id for h in ("120", "124", "129", "221", "139")} == {
-        "120": "002", "124": "006", "129": "011", "221": "103", "139": "021"}
-    source, path = nearest_expert(get_hand("002"))  # never its own expert
-    assert source.id == "001" and path == SHIPPED_EXPERTS / "001" / "policy.pt"
-    assert set(get_hand("003").joint_names) <= set(nearest_expert(get_hand("003"))[0].joint_names)
+def _experts(root, ids):
+    for hand_id in ids:
+        (root / hand_id).mkdir(parents=True)
+        for name in ("policy.pt", "manifest.json"):
+            (root / hand_id / name).symlink_to(SHIPPED_EXPERTS / hand_id / name)
+    return root
+
+
+def test_nearest_expert_keeps_the_thumb_covers_every_motor_and_prefers_the_closest_graph(tmp_path):
+    root = _experts(tmp_path, ["001", "002", "006", "011", "103", "119", "124", "129"])
+    # a 3-joint thumb starts from a 3-joint thumb; a 4-joint thumb from a 4-joint one
+    assert {h: nearest_expert(get_hand(h), root)[0].id for h in ("120", "221", "130", "003", "008")} == {
+        "120": "119", "221": "124", "130": "129", "003": "001", "008": "006"}
+    # with no 3-joint-thumb expert, the full-thumb twin (one motor more: 14) is next best
+    full_only = _experts(tmp_path / "full", ["001", "002", "006", "011", "103"])
+    assert {h: nearest_expert(get_hand(h), full_only)[0].id for h in ("120", "124", "129", "221")} == {
+        "120": "002", "124": "006", "129": "011", "221": "103"}
+    source, path = nearest_expert(get_hand("002"), root)  # never its own expert
+    assert source.id == "001" and path == root / "001" / "policy.pt"
     assert graph_distance(get_hand("590"), get_hand("001")) == sum(link.extended for link in get_hand("590").links)
     with pytest.raises(ExpertError, match="no shipped expert under"):
         nearest_expert(get_hand("120"), SHIPPED_EXPERTS / "missing")
+
+
+def test_a_train_hand_never_starts_from_a_held_out_hands_expert(tmp_path):
+    # 004 and 071 are new_graph hands: 014 (4 4 2 1) sits next to 004 (4 4 4 1), yet a train hand skips it
+    root = _experts(tmp_path, ["004", "071", "011"])
+    assert nearest_expert(get_hand("014"), root)[0].id == "011"
+    assert nearest_expert(get_hand("024"), root)[0].id == "004"  # a new_graph hand may start from any expert
+    with pytest.raises(ExpertError, match="only from train-split experts"):
+        nearest_expert(get_hand("095"), _experts(tmp_path / "held_out", ["071"]))
 
 
 def test_mapping_onto_the_same_hand_is_the_source_policy():
@@ -113,15 +134,16 @@ def test_a_warm_started_run_begins_as_its_source_and_records_it(tmp_path, monkey
     monkeypatch.setattr(train_module, "PASS_DEG_PER_S", 1e9)  # no final score passes yet
     args = dict(seeds=1, iterations=5, config=ExpertConfig(**TINY_WARM), progress=False, warm_start=True,
                 stop_at=-1e9)  # any evaluation meets this stop
+    nearest = nearest_expert(hand)[0].id  # the farm's own pick: 129, a 3-joint thumb like 139's
     summary, = farm(["139"], tmp_path / "farm", **args)
     manifest = tmp_path / "farm" / "139" / "seed0" / "manifest.json"
     done = json.loads(manifest.read_text())
-    assert done["warm_start"]["hand"] == "021" and done["stopped_at_bar"] and done["iterations"] == 0
+    assert done["warm_start"]["hand"] == nearest and done["stopped_at_bar"] and done["iterations"] == 0
     assert not done["passes"]  # stopped at the quick bar but below the final one: the next farm run goes on
     monkeypatch.setattr(train_module, "PASS_DEG_PER_S", -1e9)  # from now on every final score passes
     farm(["139"], tmp_path / "farm", **args)  # from the same warm start, until a new evaluation meets the stop
     extended = json.loads(manifest.read_text())
-    assert extended["iterations"] == 1 and extended["stopped_at_bar"] and extended["warm_start"]["hand"] == "021"
+    assert extended["iterations"] == 1 and extended["stopped_at_bar"] and extended["warm_start"]["hand"] == nearest
     assert len(extended["curve"]) == 2 and extended["passes"]
     stamp = manifest.stat().st_mtime_ns
     farm(["139"], tmp_path / "farm", **args)  # stopped at the bar and kept it in its final score: finished
