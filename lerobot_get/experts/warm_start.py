@@ -47,14 +47,14 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
                 or (train_only and hand_split(source_id) != "train")):
             continue
         source = get_hand(source_id)
-        covers = set(hand.joint_names) <= set(source.joint_names)
-        candidates.append((source.has_short_thumb != hand.has_short_thumb, not covers,
-                           graph_distance(hand, source), source.id, source, manifest.with_name("policy.pt")))
+        rank = (source.has_short_thumb != hand.has_short_thumb,
+                not set(hand.joint_names) <= set(source.joint_names), graph_distance(hand, source), source.id)
+        candidates.append((rank, source, manifest.with_name("policy.pt")))
     if not candidates:
         raise ExpertError(f"no shipped expert under {root} to warm-start hand {hand.id} from"
                           + (" (a train hand starts only from train-split experts)" if train_only else ""))
-    best = min(candidates, key=lambda c: c[:4])
-    return best[4], best[5]
+    _, source, policy = min(candidates, key=lambda c: c[0])
+    return source, policy
 
 
 def source_hand(policy: Path) -> Hand:
