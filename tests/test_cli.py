@@ -203,9 +203,9 @@ def test_both_benchmarks_print_json_with_json_and_a_summary_without(capsys, monk
     import lerobot_get.policies.get.bench as policy_bench
     import lerobot_get.sim.bench as sim_bench
 
-    sim_result = {"hand": "139", "physics": "fast", "load": "cube held in grasp-cache grasps", "contacts": 7,
-                  "raw_steps_per_s": 5000.0, "substeps": 5,
-                  "runs": [{"envs": 1, "threads": 1, "control_steps_per_s": 900.0, "ratio": 0.9}]}
+    sim_result = {"hand": "139", "physics": "fast", "load": "the task's batch", "raw_steps_per_s": 5000.0,
+                  "substeps": 5, "runs": [{"envs": 1, "threads": 1, "raw_steps_per_s": 5000.0,
+                                           "control_steps_per_s": 900.0, "ratio": 0.9}]}
 
     def noisy(result):
         def bench(*args, **kwargs):

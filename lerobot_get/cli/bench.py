@@ -21,11 +21,11 @@ def cmd_bench_sim(args) -> None:
     if args.json:
         print(json.dumps(result))
         return
-    print(f"hand {result['hand']} ({result['physics']} physics, cube held, {result['contacts']} contacts): "
-          f"raw mj_step {result['raw_steps_per_s']:.0f}/s, {result['substeps']} substeps per control step")
+    print(f"hand {result['hand']} ({result['physics']} physics, {result['load']}): raw mj_step "
+          f"{result['raw_steps_per_s']:.0f}/s (median), {result['substeps']} substeps per control step")
     for run in result["runs"]:
         print(f"  {run['envs']:>5} envs x {run['threads']} thread(s): {run['control_steps_per_s']:>9.0f} "
-              f"control steps/s  ratio {run['ratio']:.2f}")
+              f"control steps/s  ratio {run['ratio']:.2f} (raw {run['raw_steps_per_s']:.0f}/s)")
 
 
 def cmd_bench_policy(args) -> None:

@@ -1,7 +1,9 @@
 """Many copies of one scene, stepped together with ``mujoco.rollout`` (GIL-free, threaded).
 
-Each env owns a copy of the ``MjModel`` so that its cube can carry its own size, mass, friction and
-centre of mass (domain randomisation); the hand is the same in all of them.
+Each env steps an ``MjModel`` whose cube carries that env's size, mass, friction and centre of mass
+(domain randomisation); the hand is the same in all of them. Envs with the same cube share one model:
+a model is ~71 KB, so 256 private copies (18 MB) overflow a core's 2 MB L2 cache and cost 6-8% of the
+batched rate (docs/simulator.md), while a few dozen shared cubes stay in it.
 """
 
 from __future__ import annotations
@@ -31,7 +33,8 @@ class BatchSim:
         self.model = model
         self.num_envs = num_envs
         self.threads = max(1, min(threads, num_envs))
-        self.models = [copy.copy(model) for _ in range(num_envs)]
+        self._cubes: dict[tuple[float, ...], mujoco.MjModel] = {}  # cube -> the one model with that cube
+        self.models = [copy.copy(model)] * num_envs  # env -> its model; the caller's ``model`` is never stepped
         self._datas = [mujoco.MjData(model) for _ in range(self.threads)]
         self._const_data = mujoco.MjData(model)
         self.nstate = mujoco.mj_stateSize(model, STATE)
@@ -109,8 +112,18 @@ class BatchSim:
         return self._buffers[substeps]
 
     def set_cube(self, env: int, scale: float, mass: float, friction: float, com: np.ndarray) -> None:
-        """Give env ``env`` its own cube (edge scaled by ``scale``, solid-box inertia, shifted COM)."""
-        m, g, b = self.models[env], self._cube_geom, self._cube_body
+        """Give env ``env`` its own cube (edge scaled by ``scale``, solid-box inertia, shifted COM (m, (3,)),
+        mass in kg); envs given the same cube share its model, so no other env's cube changes."""
+        key = (float(scale), float(mass), float(friction), *map(float, com))
+        if key not in self._cubes:
+            if len(self._cubes) >= 2 * self.num_envs:  # continuous draws: forget the cubes no env holds
+                held = {id(m) for m in self.models}
+                self._cubes = {k: m for k, m in self._cubes.items() if id(m) in held}
+            self._cubes[key] = self._cube_model(*key[:3], np.asarray(key[3:]))
+        self.models[env] = self._cubes[key]
+
+    def _cube_model(self, scale: float, mass: float, friction: float, com: np.ndarray) -> mujoco.MjModel:
+        m, g, b = copy.copy(self.model), self._cube_geom, self._cube_body
         half = CUBE_SIZE / 2 * scale
         m.geom_size[g] = half
         m.geom_rbound[g] = half * np.sqrt(3)
@@ -121,6 +134,7 @@ class BatchSim:
         m.body_ipos[b] = com
         # Constraint regularisation depends on body inverse weights: recompute them for the new mass.
         mujoco.mj_setConst(m, self._const_data)
+        return m
 
     def forward(self, env: int) -> mujoco.MjData:
         """An MjData at env ``env``'s current state, after mj_forward (contacts, positions); for offline checks."""

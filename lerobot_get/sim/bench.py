@@ -1,12 +1,17 @@
 """``lerobot-get bench sim``: batched control-step throughput beside the raw single-thread mj_step rate.
 
-Both are measured on the task's real load: the cube held in grasp-cache grasps (fingertips, palm and
-finger-finger contacts live), PD targets at the grasp, the same model, in the same run.
+Both are measured on the task's own batch (``CubeRotation``: grasp-cache grasps with fingertip, palm and
+finger-finger contacts live, its randomised cubes and the models they share, PD targets at the grasp),
+the raw rate in short runs alternating with the batched ones and on the same envs, so that the ratio is
+the batching's overhead alone and not the machine's drift (raw 30k and 44k mj_step/s a minute apart on
+one host, session 8) or another cube's physics.
 """
 
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
+from contextlib import closing
 
 import mujoco
 import numpy as np
@@ -15,44 +20,63 @@ from lerobot_get.hands import get_hand
 from lerobot_get.sim.batch import STATE, BatchSim
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.scene import PHYSICS, build_scene
+from lerobot_get.sim.task import CubeRotation, TaskConfig
 
 
-def raw_step_rate(model, state: np.ndarray, targets: np.ndarray, substeps: int, seconds: float) -> float:
-    """Single-thread mj_step/s on the same load. Like the batched path (``mujoco.rollout`` starts each
-    control step cold), the solver's warm start is cleared every control step."""
-    data = mujoco.MjData(model)
+def raw_step_rate(models: Sequence[mujoco.MjModel], state: np.ndarray, targets: np.ndarray, substeps: int,
+                  seconds: float) -> float:
+    """Single-thread mj_step/s, env after env (``models[i]`` at full-physics ``state[i]`` with PD targets
+    ``targets[i]``, one simulated second each). Like the batched path (``mujoco.rollout`` starts each control
+    step cold), the solver's warm start is cleared every control step."""
+    data = mujoco.MjData(models[0])
     steps, i, t0 = 0, 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds:
-        mujoco.mj_setState(model, data, state[i % len(state)], STATE)
-        data.ctrl[:] = targets[i % len(state)]
+        k = i % len(state)
+        mujoco.mj_setState(models[k], data, state[k], STATE)
+        data.ctrl[:] = targets[k]
         for _ in range(20):  # one second of the episode per grasp
             data.qacc_warmstart[:] = 0.0
-            mujoco.mj_step(model, data, nstep=substeps)
+            mujoco.mj_step(models[k], data, nstep=substeps)
         steps += 20 * substeps
         i += 1
     return steps / (time.perf_counter() - t0)
 
 
-def batched_rate(model, hand, state, targets, envs: int, threads: int, substeps: int, seconds: float) -> float:
-    """Control steps/s: each call advances every env by one control step (``substeps`` mj_steps)."""
-    sim = BatchSim(model, envs, hand.joint_names, threads)
-    start = np.resize(state, (envs, state.shape[1]))
-    ctrl = np.resize(targets, (envs, targets.shape[1]))
-    sim.state[:] = start
+def batched_rate(task: CubeRotation, seconds: float) -> float:
+    """Control steps/s of ``task``'s batch: each call advances every env one control step at its PD targets,
+    and every 20 calls (a second of sim time) the envs go back to their grasps, like episode resets."""
+    sim = task.sim
+    start, ctrl = sim.state.copy(), task.target.copy()
     calls, t0 = 0, time.perf_counter()
     while time.perf_counter() - t0 < seconds or calls < 2:
-        sim.step(ctrl, None, substeps)
+        sim.step(ctrl, None, task.substeps)
         calls += 1
-        if calls % 20 == 0:  # back to fresh grasps every second of sim time, like episode resets
+        if calls % 20 == 0:
             sim.state[:] = start
-    rate = calls * envs / (time.perf_counter() - t0)
-    sim.close()
+    rate = calls * task.num_envs / (time.perf_counter() - t0)
+    sim.state[:] = start
     return rate
 
 
+def batch_ratio(task: CubeRotation, threads: int, seconds: float, slices: int = 4) -> dict:
+    """The batched rate of ``task`` (stepped on ``threads`` threads) as a fraction of ``threads`` x the raw
+    rate on up to 64 of its envs, spread over its cube buckets. The two alternate in ``slices`` short runs
+    (``seconds`` of batched stepping in all, half that raw), so both see the same machine speed."""
+    envs = np.unique(np.linspace(0, task.num_envs - 1, 64).astype(int))
+    models, state, targets = [task.sim.models[i] for i in envs], task.sim.state[envs], task.target[envs]
+    raws, rates = [], []
+    for _ in range(slices):
+        raws.append(raw_step_rate(models, state, targets, task.substeps, seconds / 2 / slices))
+        rates.append(batched_rate(task, seconds / slices))
+    raw, rate = float(np.mean(raws)), float(np.mean(rates))
+    return {"raw_steps_per_s": round(raw, 1), "control_steps_per_s": round(rate, 1),
+            "ratio": round(rate / (threads * raw / task.substeps), 3)}
+
+
 def reference_rate(seconds: float = 1.0) -> float:
-    """This machine's raw single-thread mj_step/s on a fixed load (hand 001, fast physics, cube held): the
-    number that makes wall times from different machines comparable (experts record it)."""
+    """This machine's raw single-thread mj_step/s on a fixed load (hand 001, fast physics, the unscaled cube
+    held in 16 grasps): the number that makes wall times from different machines comparable (experts
+    record it)."""
     hand = get_hand("001")
     model = build_scene(hand, "fast").compile()
     grasps = load_grasps(hand, "fast", threads=1, progress=False)[1.0][:16]
@@ -60,28 +84,21 @@ def reference_rate(seconds: float = 1.0) -> float:
     sim.set_grasps(np.arange(len(grasps)), grasps)
     state = sim.state.copy()
     sim.close()
-    return round(raw_step_rate(model, state, grasps[:, : hand.dof].copy(), PHYSICS["fast"].substeps, seconds), 1)
+    return round(raw_step_rate([model] * len(state), state, grasps[:, : hand.dof], PHYSICS["fast"].substeps,
+                               seconds), 1)
 
 
 def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), seconds: float = 2.0,
               physics: str = "fast") -> dict:
     hand = get_hand(hand_id)
-    model = build_scene(hand, physics).compile()
-    grasps = load_grasps(hand, physics, progress=False)[1.0][:64]
-    sim = BatchSim(model, len(grasps), hand.joint_names, threads=1)
-    sim.set_grasps(np.arange(len(grasps)), grasps)
-    state, targets = sim.state.copy(), grasps[:, : hand.dof].copy()
-    sim.close()
-    substeps = PHYSICS[physics].substeps
-    raw = raw_step_rate(model, state, targets, substeps, seconds)
+    grasps = load_grasps(hand, physics, progress=False)
     runs = []
     for n_threads in threads:
         for n_envs in envs:
-            rate = batched_rate(model, hand, state, targets, n_envs, n_threads, substeps, seconds)
-            runs.append({"envs": n_envs, "threads": n_threads, "control_steps_per_s": round(rate, 1),
-                         "ratio": round(rate / (n_threads * raw / substeps), 3)})
-    data = mujoco.MjData(model)
-    mujoco.mj_setState(model, data, state[0], STATE)
-    mujoco.mj_forward(model, data)
-    return {"hand": hand.id, "physics": physics, "load": "cube held in grasp-cache grasps", "contacts": int(data.ncon),
-            "raw_steps_per_s": round(raw, 1), "substeps": substeps, "runs": runs}
+            config = TaskConfig(physics=physics)
+            with closing(CubeRotation(hand, grasps, n_envs, config, seed=0, threads=n_threads)) as task:
+                runs.append({"envs": n_envs, "threads": n_threads, **batch_ratio(task, n_threads, seconds)})
+    return {"hand": hand.id, "physics": physics,
+            "load": "the task's batch: grasp-cache grasps, randomised cubes, PD targets at the grasp",
+            "raw_steps_per_s": float(np.median([r["raw_steps_per_s"] for r in runs])),
+            "substeps": PHYSICS[physics].substeps, "runs": runs}

@@ -1,7 +1,7 @@
 """GET-Zero's in-hand cube z-rotation task over a batch of envs: actions, observations, reward, resets.
 
 Everything per control step is numpy over the env axis; only the envs being reset loop (to give their
-cube its randomised size, mass and friction).
+cube its randomised size, mass and friction, one of a pool of cubes drawn when the task starts).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
-SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
+SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; envs take them in equal blocks
 SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)
 
 
@@ -39,9 +39,16 @@ class RewardWeights:
 
 @dataclass
 class Randomization:
-    """Per-episode cube randomisation (GET-Zero), and the training-only random pushes on the cube."""
+    """Per-episode cube randomisation (GET-Zero), and the training-only random pushes on the cube.
+
+    GET-Zero draws each episode's cube afresh; here each scale bucket has ``cubes_per_scale`` cubes drawn
+    from the same ranges when the task starts, and each episode takes one of its bucket's at random.
+    Envs holding the same cube share a model, which keeps the models in the core's cache (6-8% of the
+    batched rate, docs/simulator.md).
+    """
 
     enabled: bool = True
+    cubes_per_scale: int = 16
     scale_jitter: float = 0.025  # ± around the env's bucket scale
     mass: tuple[float, float] = (0.01, 0.25)  # kg
     friction: tuple[float, float] = (0.3, 3.0)
@@ -108,7 +115,9 @@ class CubeRotation:
             if g.ndim != 2 or g.shape[1] != width or len(g) == 0:
                 raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, "
                                  f"got {g.shape}")
-        self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(num_envs)])
+        # Blocks, not i % 5: a thread steps neighbouring envs, which then share their bucket's few cube models.
+        self.bucket = np.array([SCALE_BUCKETS[i * len(SCALE_BUCKETS) // num_envs] for i in range(num_envs)])
+        self.cubes = self._draw_cubes()
 
         n = num_envs
         self.target = np.zeros((n, self.dof))
@@ -223,6 +232,19 @@ class CubeRotation:
         }
 
     # --- resets -------------------------------------------------------------------------------
+    def _draw_cubes(self) -> dict[float, list[tuple[float, float, float, np.ndarray]]]:
+        """Per scale bucket, ``cubes_per_scale`` cubes (scale, mass kg, friction, COM offset m (3,)) from the
+        randomisation's ranges; none when it is off."""
+        rand = self.config.randomization
+        if not rand.enabled:
+            return {}
+        if rand.cubes_per_scale < 1:
+            raise ValueError(f"randomization.cubes_per_scale must be at least 1, got {rand.cubes_per_scale}")
+        return {bucket: [(bucket + self.rng.uniform(-rand.scale_jitter, rand.scale_jitter),
+                          self.rng.uniform(*rand.mass), self.rng.uniform(*rand.friction),
+                          self.rng.uniform(-rand.com, rand.com, 3)) for _ in range(rand.cubes_per_scale)]
+                for bucket in SCALE_BUCKETS}
+
     def reset(self, envs: np.ndarray | None = None) -> np.ndarray:
         """Start new episodes in ``envs`` (all by default) from grasp-cache states; returns the observation."""
         envs = np.arange(self.num_envs) if envs is None else np.asarray(envs, dtype=np.int64)
@@ -231,10 +253,7 @@ class CubeRotation:
         for i in envs:
             bucket = self.bucket[i]
             if rand.enabled:
-                scale = bucket + self.rng.uniform(-rand.scale_jitter, rand.scale_jitter)
-                mass = self.rng.uniform(*rand.mass)
-                friction = self.rng.uniform(*rand.friction)
-                com = self.rng.uniform(-rand.com, rand.com, 3)
+                scale, mass, friction, com = self.cubes[bucket][self.rng.integers(rand.cubes_per_scale)]
             else:
                 scale, mass, friction, com = bucket, 0.05, 1.0, np.zeros(3)
             self.sim.set_cube(i, scale, mass, friction, com)

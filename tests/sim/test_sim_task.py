@@ -206,12 +206,40 @@ def test_randomisation_reaches_the_models(task):
     np.testing.assert_allclose(sizes * 2 / 0.075, task.cube_scale)
     np.testing.assert_allclose(masses, task.cube_mass)
     np.testing.assert_allclose(frictions, task.cube_friction)
-    assert ((0.01 <= masses) & (masses <= 0.25)).all() and len(set(masses)) == 6
-    assert ((0.3 <= frictions) & (frictions <= 3.0)).all() and len(set(frictions)) == 6
-    assert (np.abs(coms) <= 0.01).all() and len({tuple(c) for c in coms}) == 6
-    assert (np.abs(task.cube_scale - task.bucket) <= 0.025 + 1e-12).all()
     assert sorted(set(task.bucket)) == list(SCALE_BUCKETS)
+    for i, bucket in enumerate(task.bucket):  # each env holds one of its own bucket's cubes
+        assert any(np.allclose([s, m, f, *c], [task.cube_scale[i], masses[i], frictions[i], *coms[i]])
+                   for s, m, f, c in task.cubes[bucket])
+    for bucket, cubes in task.cubes.items():  # 16 different cubes per bucket, inside the ranges
+        scale, mass, friction, com = (np.array([c[k] for c in cubes]) for k in range(4))
+        assert len(set(mass)) == len(set(friction)) == len({tuple(c) for c in com}) == 16
+        assert (np.abs(scale - bucket) <= 0.025 + 1e-12).all() and (np.abs(com) <= 0.01).all()
+        assert ((0.01 <= mass) & (mass <= 0.25)).all() and ((0.3 <= friction) & (friction <= 3.0)).all()
+    # envs holding the same cube step one model; different cubes, different models
+    for i in range(task.num_envs):
+        for j in range(task.num_envs):
+            same_cube = task.cube_mass[i] == task.cube_mass[j] and task.cube_friction[i] == task.cube_friction[j]
+            assert (task.sim.models[i] is task.sim.models[j]) == same_cube
     assert task.model.geom_size[cube_geom, 0] == 0.075 / 2  # the template model is untouched
+    assert all(m is not task.model for m in task.sim.models)
+
+
+def test_each_episode_draws_a_cube_from_its_bucket(task):
+    seen = set()
+    for _ in range(100):
+        task.reset(np.array([0]))
+        seen.add(float(task.cube_mass[0]))
+    assert seen <= {float(c[1]) for c in task.cubes[task.bucket[0]]} and len(seen) >= 12
+
+
+def test_set_cube_leaves_the_other_envs_cube(task):
+    cube_geom = task.model.geom("cube").id
+    task.sim.set_cube(0, 1.0, 0.05, 1.0, np.zeros(3))
+    task.sim.set_cube(1, 1.0, 0.05, 1.0, np.zeros(3))
+    assert task.sim.models[0] is task.sim.models[1]
+    task.sim.set_cube(1, 1.1, 0.05, 1.0, np.zeros(3))
+    assert task.sim.models[0].geom_size[cube_geom, 0] == pytest.approx(0.075 / 2)
+    assert task.sim.models[1].geom_size[cube_geom, 0] == pytest.approx(0.075 / 2 * 1.1)
 
 
 def test_pushes_only_when_enabled(small_grasps):
