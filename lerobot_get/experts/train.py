@@ -372,7 +372,7 @@ class ExpertTraining:
         manifest = {
             "hand": hand.id, "seed": self.seed, "iterations": state["iteration"], "env_steps": state["env_steps"],
             "wall_time_s": round(state["wall_s"], 1),
-            # from the quick evaluations (64 envs x 200 steps) that make the curve
+            # from the quick evaluations (eval_envs x eval_steps: 64 envs, one 400-step episode) that make the curve
             "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
             "commit": _commit(), "warm_start": self.warm_start, "stopped_at_bar": self.reached_stop(),
             "score": final, "strict_score": strict, "passes": meets_bar(final),
