@@ -23,6 +23,8 @@ from lerobot_get.hands.family import hand_split
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
+STEADY_SOURCE_DROPS_PER_MIN = 1.0  # in the source's own final score; the bar itself allows 2
+
 
 def graph_distance(a: Hand, b: Hand) -> int:
     """Motors present in one hand only, plus links extended in one hand only."""
@@ -32,12 +34,15 @@ def graph_distance(a: Hand, b: Hand) -> int:
 
 def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path]:
     """The shipped expert to start ``hand`` from, never ``hand``'s own: the same thumb (3 or 4 joints) if any
-    has it, then one whose hand has every motor of ``hand`` (then no joint starts blind), the fewest graph
-    differences, then the lowest id. A train-split hand starts only from train-split experts, so no held-out
-    hand shapes the teachers the zero-shot student learns from.
+    has it, then one whose own score drops the cube at most ``STEADY_SOURCE_DROPS_PER_MIN``, then one whose
+    hand has every motor of ``hand`` (then no joint starts blind), the fewest graph differences, then the
+    lowest id. A train-split hand starts only from train-split experts, so no held-out hand shapes the
+    teachers the zero-shot student learns from.
 
     The thumb comes first because its grasp pose differs (``Hand.grasp_pose``): on hand 221 a 3-joint-thumb
-    source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8 (docs/experts.md).
+    source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8. Steadiness
+    next: on the short thumb's own grasp pose all three runs started from 119 (1.03 drops/min) learned to fling
+    the cube (4.5-11.2 drops/min), none of the twelve from steadier short-thumb experts did (docs/experts.md).
     """
     train_only = hand_split(hand.id) == "train"
     candidates = []
@@ -47,7 +52,8 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
                 or (train_only and hand_split(source_id) != "train")):
             continue
         source = get_hand(source_id)
-        rank = (source.has_short_thumb != hand.has_short_thumb,
+        drops_per_min = json.loads(manifest.read_text())["score"]["drops_per_min"]
+        rank = (source.has_short_thumb != hand.has_short_thumb, drops_per_min > STEADY_SOURCE_DROPS_PER_MIN,
                 not set(hand.joint_names) <= set(source.joint_names), graph_distance(hand, source), source.id)
         candidates.append((rank, source, manifest.with_name("policy.pt")))
     if not candidates:

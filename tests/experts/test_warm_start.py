@@ -45,10 +45,10 @@ def _experts(root, ids):
 
 
 def test_nearest_expert_keeps_the_thumb_covers_every_motor_and_prefers_the_closest_graph(tmp_path):
-    root = _experts(tmp_path, ["001", "002", "006", "011", "103", "119", "124", "129"])
+    root = _experts(tmp_path, ["001", "002", "006", "011", "103", "124", "129"])
     # a 3-joint thumb starts from a 3-joint thumb; a 4-joint thumb from a 4-joint one
     assert {h: nearest_expert(get_hand(h), root)[0].id for h in ("120", "221", "130", "003", "008")} == {
-        "120": "119", "221": "124", "130": "129", "003": "001", "008": "006"}
+        "120": "124", "221": "124", "130": "129", "003": "001", "008": "006"}
     # with no 3-joint-thumb expert, the full-thumb twin (one motor more: 14) is next best
     full_only = _experts(tmp_path / "full", ["001", "002", "006", "011", "103"])
     assert {h: nearest_expert(get_hand(h), full_only)[0].id for h in ("120", "124", "129", "221")} == {
@@ -58,6 +58,21 @@ def test_nearest_expert_keeps_the_thumb_covers_every_motor_and_prefers_the_close
     assert graph_distance(get_hand("590"), get_hand("001")) == sum(link.extended for link in get_hand("590").links)
     with pytest.raises(ExpertError, match="no shipped expert under"):
         nearest_expert(get_hand("120"), SHIPPED_EXPERTS / "missing")
+
+
+def test_a_source_that_drops_the_cube_comes_after_steadier_ones(tmp_path):
+    """119 (4 3 4 4) has every motor of 120 (4 3 4 3), 124 (4 3 3 4) lacks one: 119 would be nearer, but its own
+    score drops the cube 1.03 times a minute, so the steadier 124 goes first, and 119 only once it is steadier."""
+    root = _experts(tmp_path, ["119", "124"])
+    assert json.loads((root / "119" / "manifest.json").read_text())["score"]["drops_per_min"] > 1.0
+    assert nearest_expert(get_hand("120"), root)[0].id == "124"
+    manifest = json.loads((root / "119" / "manifest.json").read_text())
+    manifest["score"]["drops_per_min"] = 0.5
+    (root / "119" / "manifest.json").unlink()
+    (root / "119" / "manifest.json").write_text(json.dumps(manifest))
+    assert nearest_expert(get_hand("120"), root)[0].id == "119"
+    # a flinging source still beats none of the same thumb
+    assert nearest_expert(get_hand("120"), _experts(tmp_path / "only", ["119", "002"]))[0].id == "119"
 
 
 def test_a_train_hand_never_starts_from_a_held_out_hands_expert(tmp_path):
