@@ -1,9 +1,10 @@
 """Shared cube models against private copies, on the task's own batch, as JSON.
 
-Both arms step the same ``CubeRotation`` batch (same grasps, same randomised cubes, same PD targets):
-"shared" as the task builds it (envs holding the same cube step one ``MjModel``), "private" with every
-env given its own copy of its model, as the simulator did before session 8. The arms alternate, each a
-ratio to the raw single-thread ``mj_step`` rate measured right before it (``sim.bench.batch_ratio``).
+Both arms step the same ``CubeRotation`` batch with the expert trainer's randomisation (same grasps,
+same pooled cubes, same PD targets): "shared" as the task builds it (envs holding the same cube step
+one ``MjModel``), "private" with every env given its own copy of its model, as training did before
+session 8. The arms alternate, each a ratio to the raw single-thread ``mj_step`` rate measured in
+slices between its own batched ones (``sim.bench.batch_ratio``).
 
     python scripts/bench_cube_sharing.py [--hand 001] [--envs 256] [--rounds 5] [--seconds 2]
 """
@@ -21,7 +22,7 @@ from lerobot_get.hands import get_hand
 from lerobot_get.machine import cpu_flags
 from lerobot_get.sim.bench import batch_ratio
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.task import CubeRotation
+from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, TaskConfig
 
 
 def main() -> None:
@@ -35,9 +36,10 @@ def main() -> None:
 
     hand = get_hand(args.hand)
     grasps = load_grasps(hand, "fast", progress=False)
+    config = TaskConfig(randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))  # the trainer's
     result = {"hand": hand.id, "envs": args.envs, "cpu_flags": cpu_flags(), "arms": {}}
     for threads in args.threads:
-        with closing(CubeRotation(hand, grasps, args.envs, seed=0, threads=threads)) as task:
+        with closing(CubeRotation(hand, grasps, args.envs, config, seed=0, threads=threads)) as task:
             shared = list(task.sim.models)
             private = [copy.copy(m) for m in shared]
             ratios = {"shared": [], "private": []}

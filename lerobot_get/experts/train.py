@@ -37,7 +37,7 @@ from lerobot_get.machine import cpu_flags, cpu_model
 from lerobot_get.sim.bench import reference_rate
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.task import CubeRotation, RewardWeights, TaskConfig
+from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, RewardWeights, TaskConfig
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 # Ours on top: the cube held for those 30 s. The metric counts a falling cube's yaw, so a policy that
@@ -56,12 +56,15 @@ def meets_bar(score: dict) -> bool:
 
 
 def expert_task() -> TaskConfig:
-    """The task experts train on: GET-Zero's, but with the rewarded yaw rate clipped at 0.5 rad/s, not 0.25.
+    """The task experts train on: GET-Zero's, but with the rewarded yaw rate clipped at 0.5 rad/s, not 0.25,
+    and each episode's cube drawn from a pool made when the task starts (the scores stay GET-Zero's protocol).
 
     A finger gait turns the cube in bursts, so its per-step yaw rate often passes 0.25 rad/s (14.3
     deg/s) even when it averages 7: with GET-Zero's clip, runs settled there (README: 022, 123, 124).
+    The pool lets envs holding the same cube share one model, 4-10% faster (docs/simulator.md).
     """
-    return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5))
+    return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5),
+                      randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
 
 
 @dataclass

@@ -20,7 +20,7 @@ from lerobot_get.hands import get_hand
 from lerobot_get.sim.batch import STATE, BatchSim
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.scene import PHYSICS, build_scene
-from lerobot_get.sim.task import CubeRotation, TaskConfig
+from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, TaskConfig
 
 
 def raw_step_rate(models: Sequence[mujoco.MjModel], state: np.ndarray, targets: np.ndarray, substeps: int,
@@ -95,10 +95,11 @@ def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), sec
     runs = []
     for n_threads in threads:
         for n_envs in envs:
-            config = TaskConfig(physics=physics)
+            # the expert trainer's cubes (a pool, shared models): the load every training step runs
+            config = TaskConfig(physics=physics, randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
             with closing(CubeRotation(hand, grasps, n_envs, config, seed=0, threads=n_threads)) as task:
                 runs.append({"envs": n_envs, "threads": n_threads, **batch_ratio(task, n_threads, seconds)})
     return {"hand": hand.id, "physics": physics,
-            "load": "the task's batch: grasp-cache grasps, randomised cubes, PD targets at the grasp",
+            "load": "the training task's batch: grasp-cache grasps, pooled randomised cubes, PD targets at the grasp",
             "raw_steps_per_s": float(np.median([r["raw_steps_per_s"] for r in runs])),
             "substeps": PHYSICS[physics].substeps, "runs": runs}

@@ -1,7 +1,7 @@
 """GET-Zero's in-hand cube z-rotation task over a batch of envs: actions, observations, reward, resets.
 
 Everything per control step is numpy over the env axis; only the envs being reset loop (to give their
-cube its randomised size, mass and friction, one of a pool of cubes drawn when the task starts).
+cube its randomised size, mass and friction, in training one of a pool drawn when the task starts).
 """
 
 from __future__ import annotations
@@ -16,7 +16,9 @@ from lerobot_get.hands.spec import Hand
 from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
-SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; envs take them in equal blocks
+SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
+# Training draws its cubes from a pool this size per bucket (``Randomization.cubes_per_scale``).
+TRAINING_CUBES_PER_SCALE = 16
 SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)
 
 
@@ -41,14 +43,15 @@ class RewardWeights:
 class Randomization:
     """Per-episode cube randomisation (GET-Zero), and the training-only random pushes on the cube.
 
-    GET-Zero draws each episode's cube afresh; here each scale bucket has ``cubes_per_scale`` cubes drawn
-    from the same ranges when the task starts, and each episode takes one of its bucket's at random.
-    Envs holding the same cube share a model, which keeps the models in the core's cache (6-8% of the
-    batched rate, docs/simulator.md).
+    ``cubes_per_scale`` None: each episode draws its cube afresh, as GET-Zero does (evaluation, demos).
+    N: each scale bucket has N cubes drawn from the same ranges when the task starts, and each episode
+    takes one of its bucket's at random; envs holding the same cube share a model, which keeps the
+    models in the core's cache (expert training, ``TRAINING_CUBES_PER_SCALE``: 4-10% of the batched
+    rate, docs/simulator.md).
     """
 
     enabled: bool = True
-    cubes_per_scale: int = 16
+    cubes_per_scale: int | None = None
     scale_jitter: float = 0.025  # ± around the env's bucket scale
     mass: tuple[float, float] = (0.01, 0.25)  # kg
     friction: tuple[float, float] = (0.3, 3.0)
@@ -115,8 +118,7 @@ class CubeRotation:
             if g.ndim != 2 or g.shape[1] != width or len(g) == 0:
                 raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, "
                                  f"got {g.shape}")
-        # Blocks, not i % 5: a thread steps neighbouring envs, which then share their bucket's few cube models.
-        self.bucket = np.array([SCALE_BUCKETS[i * len(SCALE_BUCKETS) // num_envs] for i in range(num_envs)])
+        self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(num_envs)])
         self.cubes = self._draw_cubes()
 
         n = num_envs
@@ -234,9 +236,9 @@ class CubeRotation:
     # --- resets -------------------------------------------------------------------------------
     def _draw_cubes(self) -> dict[float, list[tuple[float, float, float, np.ndarray]]]:
         """Per scale bucket, ``cubes_per_scale`` cubes (scale, mass kg, friction, COM offset m (3,)) from the
-        randomisation's ranges; none when it is off."""
+        randomisation's ranges; none when it is off or draws a fresh cube every episode."""
         rand = self.config.randomization
-        if not rand.enabled:
+        if not rand.enabled or rand.cubes_per_scale is None:
             return {}
         if rand.cubes_per_scale < 1:
             raise ValueError(f"randomization.cubes_per_scale must be at least 1, got {rand.cubes_per_scale}")
@@ -252,7 +254,12 @@ class CubeRotation:
         rows = []
         for i in envs:
             bucket = self.bucket[i]
-            if rand.enabled:
+            if rand.enabled and rand.cubes_per_scale is None:
+                scale = bucket + self.rng.uniform(-rand.scale_jitter, rand.scale_jitter)
+                mass = self.rng.uniform(*rand.mass)
+                friction = self.rng.uniform(*rand.friction)
+                com = self.rng.uniform(-rand.com, rand.com, 3)
+            elif rand.enabled:
                 scale, mass, friction, com = self.cubes[bucket][self.rng.integers(rand.cubes_per_scale)]
             else:
                 scale, mass, friction, com = bucket, 0.05, 1.0, np.zeros(3)

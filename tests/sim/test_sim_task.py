@@ -17,7 +17,15 @@ from lerobot_get.sim.grasps import (
     load_grasps,
     touching_bodies,
 )
-from lerobot_get.sim.task import SCALE_BUCKETS, CubeRotation, RewardWeights, TaskConfig, yaw_delta
+from lerobot_get.sim.task import (
+    SCALE_BUCKETS,
+    TRAINING_CUBES_PER_SCALE,
+    CubeRotation,
+    Randomization,
+    RewardWeights,
+    TaskConfig,
+    yaw_delta,
+)
 
 
 @pytest.fixture
@@ -198,6 +206,7 @@ def test_same_seed_same_rollout(small_grasps):
 
 
 def test_randomisation_reaches_the_models(task):
+    """GET-Zero's randomisation (the default, which evaluations use): a fresh cube every episode, its own model."""
     cube_geom, cube_body = task.model.geom("cube").id, task.model.body("cube").id
     sizes = np.array([m.geom_size[cube_geom, 0] for m in task.sim.models])
     masses = np.array([m.body_mass[cube_body] for m in task.sim.models])
@@ -206,7 +215,32 @@ def test_randomisation_reaches_the_models(task):
     np.testing.assert_allclose(sizes * 2 / 0.075, task.cube_scale)
     np.testing.assert_allclose(masses, task.cube_mass)
     np.testing.assert_allclose(frictions, task.cube_friction)
+    assert ((0.01 <= masses) & (masses <= 0.25)).all() and len(set(masses)) == 6
+    assert ((0.3 <= frictions) & (frictions <= 3.0)).all() and len(set(frictions)) == 6
+    assert (np.abs(coms) <= 0.01).all() and len({tuple(c) for c in coms}) == 6
+    assert (np.abs(task.cube_scale - task.bucket) <= 0.025 + 1e-12).all()
     assert sorted(set(task.bucket)) == list(SCALE_BUCKETS)
+    assert len({id(m) for m in task.sim.models}) == 6
+    assert task.model.geom_size[cube_geom, 0] == 0.075 / 2  # the template model is untouched
+    assert all(m is not task.model for m in task.sim.models)
+
+
+@pytest.fixture
+def pooled_task(small_grasps):
+    """The expert trainer's randomisation: each episode's cube from a pool of 16 per scale bucket."""
+    config = TaskConfig(randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
+    with closing(CubeRotation(get_hand("139"), small_grasps("139"), 12, config, seed=3, threads=2)) as env:
+        yield env
+
+
+def test_a_pooled_cube_is_one_of_its_buckets_and_envs_holding_it_share_its_model(pooled_task):
+    task = pooled_task
+    cube_geom, cube_body = task.model.geom("cube").id, task.model.body("cube").id
+    masses = np.array([m.body_mass[cube_body] for m in task.sim.models])
+    frictions = np.array([m.geom_friction[cube_geom, 0] for m in task.sim.models])
+    coms = np.array([m.body_ipos[cube_body] for m in task.sim.models])
+    np.testing.assert_allclose(masses, task.cube_mass)
+    np.testing.assert_allclose(frictions, task.cube_friction)
     for i, bucket in enumerate(task.bucket):  # each env holds one of its own bucket's cubes
         assert any(np.allclose([s, m, f, *c], [task.cube_scale[i], masses[i], frictions[i], *coms[i]])
                    for s, m, f, c in task.cubes[bucket])
@@ -215,25 +249,21 @@ def test_randomisation_reaches_the_models(task):
         assert len(set(mass)) == len(set(friction)) == len({tuple(c) for c in com}) == 16
         assert (np.abs(scale - bucket) <= 0.025 + 1e-12).all() and (np.abs(com) <= 0.01).all()
         assert ((0.01 <= mass) & (mass <= 0.25)).all() and ((0.3 <= friction) & (friction <= 3.0)).all()
-    # envs holding the same cube step one model; different cubes, different models
-    for i in range(task.num_envs):
+    for i in range(task.num_envs):  # the same cube, the same model; another cube, another model
         for j in range(task.num_envs):
             same_cube = task.cube_mass[i] == task.cube_mass[j] and task.cube_friction[i] == task.cube_friction[j]
             assert (task.sim.models[i] is task.sim.models[j]) == same_cube
-    assert task.model.geom_size[cube_geom, 0] == 0.075 / 2  # the template model is untouched
-    assert all(m is not task.model for m in task.sim.models)
-
-
-def test_each_episode_draws_a_cube_from_its_bucket(task):
     seen = set()
     for _ in range(100):
         task.reset(np.array([0]))
         seen.add(float(task.cube_mass[0]))
     assert seen <= {float(c[1]) for c in task.cubes[task.bucket[0]]} and len(seen) >= 12
+    with pytest.raises(ValueError, match="cubes_per_scale must be at least 1"):
+        CubeRotation(task.hand, task.grasps, 2, TaskConfig(randomization=Randomization(cubes_per_scale=0)))
 
 
-def test_set_cube_leaves_the_other_envs_cube(task):
-    cube_geom = task.model.geom("cube").id
+def test_set_cube_leaves_the_other_envs_cube(pooled_task):
+    task, cube_geom = pooled_task, pooled_task.model.geom("cube").id
     task.sim.set_cube(0, 1.0, 0.05, 1.0, np.zeros(3))
     task.sim.set_cube(1, 1.0, 0.05, 1.0, np.zeros(3))
     assert task.sim.models[0] is task.sim.models[1]
