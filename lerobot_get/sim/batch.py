@@ -2,8 +2,8 @@
 
 Each env steps an ``MjModel`` whose cube carries that env's size, mass, friction and centre of mass
 (domain randomisation); the hand is the same in all of them. Envs with the same cube share one model:
-a model is ~71 KB, so 256 private copies (18 MB) overflow a core's 2 MB L2 cache and cost 6-8% of the
-batched rate (docs/simulator.md), while a few dozen shared cubes stay in it.
+a model is ~71 KB, so 256 private copies are 18 MB, 9x a core's 2 MB L2 cache, and stepping the
+training task's 80 pooled cubes shared instead measured 4-10% faster (docs/simulator.md).
 """
 
 from __future__ import annotations
