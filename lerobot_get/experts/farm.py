@@ -48,11 +48,12 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     out.mkdir(parents=True, exist_ok=True)
     i, n = shard
     summary_file = out / f"farm-{i}-of-{n}.json"
-    earlier = _read_summaries(summary_file)  # hands farmed by earlier runs of this shard keep their entry
+    _read_summaries(summary_file)  # a broken summary fails here, before any training
     summaries = []
 
     def write_summaries() -> None:
-        merged = earlier | {s["hand"]: s for s in summaries}
+        # re-read: hands farmed by earlier (or concurrent) runs of this shard keep their entry
+        merged = _read_summaries(summary_file) | {s["hand"]: s for s in summaries}
         write_atomic(summary_file, json.dumps(sorted(merged.values(), key=lambda s: s["hand"]), indent=1) + "\n")
 
     for hand_id in hand_ids[i::n]:

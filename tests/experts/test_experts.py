@@ -165,6 +165,19 @@ def test_farm_keeps_the_best_seed_skips_finished_work_and_shards(tmp_path, monke
     (tmp_path / "farm-0-of-1.json").write_text(json.dumps([earlier]))
     farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
     assert json.loads((tmp_path / "farm-0-of-1.json").read_text()) == [earlier] + unshipped  # earlier hands stay
+    # a second farm on the same folder that writes its entry while this one trains: both entries stay
+    import lerobot_get.experts.farm as farm_module
+    real_train_seed, concurrent = farm_module._train_seed, {**earlier, "hand": "013"}
+
+    def train_beside_another_farm(*args, **kwargs):
+        summary = tmp_path / "farm-0-of-1.json"
+        summary.write_text(json.dumps(json.loads(summary.read_text()) + [concurrent]))
+        return real_train_seed(*args, **kwargs)
+
+    monkeypatch.setattr(farm_module, "_train_seed", train_beside_another_farm)
+    farm(["140"], tmp_path, seeds=1, iterations=2, config=config, progress=False)
+    monkeypatch.setattr(farm_module, "_train_seed", real_train_seed)
+    assert [s["hand"] for s in json.loads((tmp_path / "farm-0-of-1.json").read_text())] == ["009", "013", "140"]
     (tmp_path / "farm-0-of-1.json").write_text("{not json")
     with pytest.raises(ExpertError, match="farm-0-of-1.json is not a farm summary"):
         farm(["140"], tmp_path, seeds=2, iterations=2, config=config, progress=False)
