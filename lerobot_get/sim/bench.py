@@ -92,11 +92,11 @@ def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), sec
               physics: str = "fast") -> dict:
     hand = get_hand(hand_id)
     grasps = load_grasps(hand, physics, progress=False)
+    # the expert trainer's cubes (a pool, shared models): the load every training step runs
+    config = TaskConfig(physics=physics, randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
     runs = []
     for n_threads in threads:
         for n_envs in envs:
-            # the expert trainer's cubes (a pool, shared models): the load every training step runs
-            config = TaskConfig(physics=physics, randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
             with closing(CubeRotation(hand, grasps, n_envs, config, seed=0, threads=n_threads)) as task:
                 runs.append({"envs": n_envs, "threads": n_threads, **batch_ratio(task, n_threads, seconds)})
     return {"hand": hand.id, "physics": physics,

@@ -254,15 +254,15 @@ class CubeRotation:
         rows = []
         for i in envs:
             bucket = self.bucket[i]
-            if rand.enabled and rand.cubes_per_scale is None:
+            if not rand.enabled:
+                scale, mass, friction, com = bucket, 0.05, 1.0, np.zeros(3)
+            elif self.cubes:  # the training pool
+                scale, mass, friction, com = self.cubes[bucket][self.rng.integers(len(self.cubes[bucket]))]
+            else:
                 scale = bucket + self.rng.uniform(-rand.scale_jitter, rand.scale_jitter)
                 mass = self.rng.uniform(*rand.mass)
                 friction = self.rng.uniform(*rand.friction)
                 com = self.rng.uniform(-rand.com, rand.com, 3)
-            elif rand.enabled:
-                scale, mass, friction, com = self.cubes[bucket][self.rng.integers(rand.cubes_per_scale)]
-            else:
-                scale, mass, friction, com = bucket, 0.05, 1.0, np.zeros(3)
             self.sim.set_cube(i, scale, mass, friction, com)
             self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction
             grasps = self.grasps[bucket]
