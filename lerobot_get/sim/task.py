@@ -17,6 +17,7 @@ from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
 SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
+NOMINAL_SCALE = 1.0  # the real cube's (CUBE_SIZE): the bucket of a cube that is not randomised
 # Training draws its cubes from a pool this size per bucket (``Randomization.cubes_per_scale``).
 TRAINING_CUBES_PER_SCALE = 16
 SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)

@@ -165,6 +165,7 @@ def test_sim_twin_has_the_same_interface(cached_grasps):
     cached_grasps("139")
     robot = LeapHand(LeapHandConfig(backend="sim", hand="139"))
     robot.connect()
+    assert robot.twin.cube_scale[0] == 1.0  # the real cube's size, not the grasp cache's first bucket (0.9)
     obs = robot.get_observation()
     assert set(obs) == set(robot.observation_features)
     start = obs["1.pos"]

@@ -102,6 +102,22 @@ def test_gym_env_reset_seed_is_reproducible():
         np.testing.assert_array_equal(first, run(other))
 
 
+def test_gym_env_episodes_see_every_cube_size():
+    """One env is env 0 of its task, whose bucket would always be the smallest cube: lerobot-eval would
+    score every episode on it."""
+    with closing(gym.make(GYM_ID, hand="139")) as env:
+        task_scales = []
+        for seed in range(40):  # all five buckets unless 40 draws of 5 miss one (p < 0.1%)
+            env.reset(seed=seed)
+            task = env.unwrapped._task
+            assert abs(task.cube_scale[0] - task.bucket[0]) <= 0.025 + 1e-12
+            task_scales.append(float(task.bucket[0]))
+    assert set(task_scales) == {0.9, 0.95, 1.0, 1.05, 1.1}
+    with closing(gym.make(GYM_ID, hand="139", randomize=False)) as env:
+        env.reset(seed=0)
+        assert env.unwrapped._task.cube_scale[0] == 1.0
+
+
 def test_gym_env_episode_length_is_its_own():
     with closing(gym.make(GYM_ID, hand="139", episode_steps=7)) as env:
         assert env.spec.max_episode_steps is None  # no TimeLimit of 400 on top
