@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import torch
+
 
 def _cpuinfo() -> list[str]:
     try:
@@ -24,3 +26,8 @@ def cpu_flags() -> list[str]:
 def cpu_model() -> str | None:
     line = next((line for line in _cpuinfo() if line.startswith("model name")), None)
     return None if line is None else line.split(":", 1)[1].strip()
+
+
+def native_bf16() -> bool:
+    """Whether this CPU multiplies bf16 matrices in hardware (AVX512-BF16 or AMX), where autocast pays."""
+    return bool(torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported())

@@ -33,7 +33,7 @@ from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.experts.warm_start import source_hand, warm_start_actor
 from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
-from lerobot_get.machine import cpu_flags, cpu_model
+from lerobot_get.machine import cpu_flags, cpu_model, native_bf16
 from lerobot_get.sim.bench import reference_rate
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
@@ -82,6 +82,10 @@ class ExpertConfig:
     gamma: float = 0.99
     lam: float = 0.95
     entropy_coef: float = 0.0
+    # rsl-rl's bf16 autocast of the PPO update, on where the CPU multiplies bf16 in hardware: the update was a
+    # third of a farm job's time and runs 1.5x faster, and on 056 and 121 the bf16 runs met the bar as soon as
+    # fp32's (docs/experts.md, session 9)
+    mixed_precision: bool = field(default_factory=native_bf16)
     pushes: bool = True
     threads: int = 2
     checkpoint_minutes: float = 3.0
@@ -124,7 +128,8 @@ class ExpertConfig:
             "algorithm": {"class_name": "PPO", "learning_rate": self.learning_rate, "schedule": "adaptive",
                           "desired_kl": self.desired_kl, "num_learning_epochs": self.epochs,
                           "num_mini_batches": self.mini_batches, "gamma": self.gamma, "lam": self.lam,
-                          "entropy_coef": self.entropy_coef, "clip_param": 0.2, "value_loss_coef": 1.0,
+                          "entropy_coef": self.entropy_coef, "use_mixed_precision": self.mixed_precision,
+                          "clip_param": 0.2, "value_loss_coef": 1.0,
                           "max_grad_norm": 1.0},
             "actor": {"class_name": "MLPModel", "hidden_dims": list(self.actor_hidden), "activation": "elu",
                       "obs_normalization": True,

@@ -20,7 +20,7 @@ from lerobot_get.conventions import ACTION_SCALE
 from lerobot_get.errors import ExpertError
 from lerobot_get.experts.farm import farm, parse_shard
 from lerobot_get.experts.policy import ExpertPolicy
-from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
+from lerobot_get.experts.train import ExpertConfig, ExpertTraining, meets_bar, train_expert
 from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.hands import get_hand, spec
 from lerobot_get.hands.base import base_hand
@@ -251,6 +251,24 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
     (tmp_path / "progress.json").write_text(json.dumps({"identity": {"hand": "022", "seed": 1}, "curve": [point] * 3}))
     label, curve = read_curve(tmp_path)  # a run extended past its manifest, paused before its new one
     assert len(curve) == 3 and label == "hand 022 seed 1, yaw clip 0.5, pose -0.03"
+
+
+@pytest.mark.parametrize("mixed_precision", [False, True])
+def test_mixed_precision_is_the_ppo_updates_own(tmp_path, cached_grasps, mixed_precision):
+    """The flag reaches rsl-rl's PPO (its bf16 autocast of the update), the update still learns, and the
+    exported actor stays fp32 (quick evaluations and the shipped policy run it in fp32)."""
+    cached_grasps("139")
+    config = ExpertConfig(**TINY, mixed_precision=mixed_precision)
+    training = ExpertTraining(get_hand("139"), tmp_path / "run", seed=0, config=config, progress=False)
+    try:
+        assert training.runner.alg.use_mixed_precision is mixed_precision
+        before = {k: v.clone() for k, v in training.runner.alg.actor.state_dict().items()}
+        training.learn(2)
+        after = training.runner.alg.actor.state_dict()
+        assert all(v.dtype == torch.float32 for k, v in after.items() if v.is_floating_point())
+        assert any(not torch.equal(before[k], v) for k, v in after.items() if k.startswith("mlp."))
+    finally:
+        training.close()
 
 
 def test_expert_config_checks_its_values():

@@ -19,8 +19,8 @@ from torch.utils.flop_counter import FlopCounterMode
 
 from lerobot_get.conventions import ACTION, ACTION_SHAPE, OBSERVATION_FEATURES, SLOTS
 from lerobot_get.hands import get_hand, hand_code, split_ids
-from lerobot_get.machine import cpu_flags
-from lerobot_get.policies.get.configuration_get import GETConfig, native_bf16
+from lerobot_get.machine import cpu_flags, native_bf16
+from lerobot_get.policies.get.configuration_get import GETConfig
 from lerobot_get.policies.get.modeling_get import GETPolicy, tokens
 from lerobot_get.policies.get.structure import HandBank
 

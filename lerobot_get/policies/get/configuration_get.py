@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import torch
 from lerobot.configs import NormalizationMode, PreTrainedConfig
 from lerobot.optim import AdamConfig
 from lerobot.optim.schedulers import LRSchedulerConfig
@@ -13,6 +12,7 @@ from torch.optim import Optimizer
 from torch.optim.lr_scheduler import LambdaLR
 
 from lerobot_get.conventions import OBSERVATION_FEATURES
+from lerobot_get.machine import native_bf16
 
 # Paper sizes (GET-Zero Tab. 4) and a CPU preset (d 128, 4 layers: the FK prototype's size).
 PRESETS = {"paper": {"dim_model": 512, "n_layers": 8, "n_heads": 16, "dim_feedforward": 1024},
@@ -30,11 +30,6 @@ ABLATIONS = {
 }
 
 STATE_KEYS = tuple(OBSERVATION_FEATURES)
-
-
-def native_bf16() -> bool:
-    """Whether this CPU multiplies bf16 matrices in hardware (AVX512-BF16 or AMX), where autocast pays."""
-    return bool(torch.cpu._is_avx512_bf16_supported() or torch.cpu._is_amx_tile_supported())
 
 
 @LRSchedulerConfig.register_subclass("inverse_sqrt_with_warmup")
