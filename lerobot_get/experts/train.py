@@ -83,8 +83,8 @@ class ExpertConfig:
     lam: float = 0.95
     entropy_coef: float = 0.0
     # rsl-rl's bf16 autocast of the PPO update, on where the CPU multiplies bf16 in hardware: the update was a
-    # third of a farm job's time and runs 1.5x faster, and on 056 and 121 the bf16 runs met the bar as soon as
-    # fp32's (docs/experts.md, session 9)
+    # third of a farm job's time and runs 1.4x faster; bf16 runs met the bar 0.5M steps before fp32's on 056
+    # and 0.3M after on 121, one seed each (docs/experts.md, session 9)
     mixed_precision: bool = field(default_factory=native_bf16)
     pushes: bool = True
     threads: int = 2
