@@ -39,8 +39,9 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
     source = who.get("warm_start")  # progress: the source hand's id; manifest: {"hand", "policy"}
     source = source["hand"] if isinstance(source, dict) else source
+    bf16 = found.get("manifest.json", {}).get("config", {}).get("mixed_precision")  # absent before session 9: fp32
     label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {}),
-                                    source and f"from {source}"]))
+                                    source and f"from {source}", bf16 and "bf16 update"]))
     return label, data["curve"]
 
 

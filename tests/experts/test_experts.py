@@ -251,6 +251,10 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
     (tmp_path / "progress.json").write_text(json.dumps({"identity": {"hand": "022", "seed": 1}, "curve": [point] * 3}))
     label, curve = read_curve(tmp_path)  # a run extended past its manifest, paused before its new one
     assert len(curve) == 3 and label == "hand 022 seed 1, yaw clip 0.5, pose -0.03"
+    (tmp_path / "manifest.json").write_text(json.dumps({"hand": "022", "seed": 1, "curve": [point] * 4,
+                                                        "warm_start": {"hand": "011"},
+                                                        "config": {"mixed_precision": True}}))
+    assert read_curve(tmp_path)[0] == "hand 022 seed 1, from 011, bf16 update"
 
 
 @pytest.mark.parametrize("mixed_precision", [False, True])
