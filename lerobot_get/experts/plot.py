@@ -49,12 +49,14 @@ def plot_curves(runs: list[Path], out: Path) -> Path:
     # Drops beside speed: a policy that flings the cube scores yaw while it falls, then restarts from a grasp.
     fig, (by_time, by_steps, drops) = plt.subplots(1, 3, figsize=(16, 4.5))
     by_steps.sharey(by_time)
-    for run in runs:
+    palette = plt.get_cmap("tab10" if len(runs) <= 10 else "tab20")  # tab10 alone repeats from the 11th run
+    for k, run in enumerate(runs):
         label, curve = read_curve(Path(run))
         steps = [p["env_steps"] / 1e6 for p in curve]
-        by_time.plot([p["wall_s"] / 60 for p in curve], [p["deg_per_s"] for p in curve], marker=".", label=label)
-        by_steps.plot(steps, [p["deg_per_s"] for p in curve], marker=".", label=label)
-        drops.plot(steps, [p["drops_per_min"] for p in curve], marker=".", label=label)
+        style = {"marker": ".", "label": label, "color": palette(k % palette.N)}
+        by_time.plot([p["wall_s"] / 60 for p in curve], [p["deg_per_s"] for p in curve], **style)
+        by_steps.plot(steps, [p["deg_per_s"] for p in curve], **style)
+        drops.plot(steps, [p["drops_per_min"] for p in curve], **style)
     for ax, xlabel in ((by_time, "training wall time (min)"), (by_steps, "env steps (millions)"),
                        (drops, "env steps (millions)")):
         ax.set_xlabel(xlabel)

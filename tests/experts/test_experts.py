@@ -257,6 +257,22 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
     assert read_curve(tmp_path)[0] == "hand 022 seed 1, from 011, bf16 update"
 
 
+def test_plot_gives_each_of_many_runs_its_own_colour(tmp_path, monkeypatch):
+    from lerobot_get.experts import plot
+
+    point = {"wall_s": 1.0, "env_steps": 10, "deg_per_s": 2.0, "drops_per_min": 0.0}
+    runs = []
+    for seed in range(12):
+        run = tmp_path / f"seed{seed}"
+        run.mkdir()
+        (run / "manifest.json").write_text(json.dumps({"hand": "022", "seed": seed, "curve": [point]}))
+        runs.append(run)
+    figures = []
+    monkeypatch.setattr(plot.plt, "close", figures.append)  # keep the figure to look at its lines
+    plot.plot_curves(runs, tmp_path / "c.png")
+    assert len({line.get_color() for line in figures[0].axes[0].lines[:12]}) == 12
+
+
 @pytest.mark.parametrize("mixed_precision", [False, True])
 def test_mixed_precision_is_the_ppo_updates_own(tmp_path, cached_grasps, mixed_precision):
     """The flag reaches rsl-rl's PPO (its bf16 autocast of the update), the update still learns, and the
