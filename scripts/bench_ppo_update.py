@@ -3,7 +3,7 @@ rsl-rl's own bf16 autocast (``use_mixed_precision``) and ``torch.compile`` (``to
 
 The update is a third of a farm job's wall time (py-spy on a running farm, session 9: physics 61%, PPO update
 33%). Each setting gets its own trainer on the same hand and seed; rounds interleave the settings so a busy
-machine slows them alike. Prints JSON: per setting, the median update and collection seconds per iteration.
+machine slows them alike. Prints JSON: per setting, the median seconds of one update and of one whole iteration.
 
     python scripts/bench_ppo_update.py --hand 056 --rounds 4 --iterations 3
 """

@@ -36,10 +36,11 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
         raise ExpertError(f"{run} is not an expert run folder (no manifest.json or progress.json)")
     data = max(found.values(), key=lambda d: len(d["curve"]))
     who = data.get("identity", data)  # progress.json keeps hand and seed with the run's identity
-    reward = who.get("reward") or found.get("manifest.json", {}).get("config", {}).get("task", {}).get("reward")
+    config = found.get("manifest.json", {}).get("config", {})
+    reward = who.get("reward") or config.get("task", {}).get("reward")
     source = who.get("warm_start")  # progress: the source hand's id; manifest: {"hand", "policy"}
     source = source["hand"] if isinstance(source, dict) else source
-    bf16 = found.get("manifest.json", {}).get("config", {}).get("mixed_precision")  # absent before session 9: fp32
+    bf16 = config.get("mixed_precision")  # absent before session 9: fp32
     label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {}),
                                     source and f"from {source}", bf16 and "bf16 update"]))
     return label, data["curve"]

@@ -30,7 +30,7 @@ from lerobot_get.hands import get_hand
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
 from lerobot_get.session import attach_hand, detach_hand
-from lerobot_get.sim.task import NOMINAL_SCALE, CubeRotation, Randomization, TaskConfig
+from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
 logger = logging.getLogger(__name__)
 TICKS_PER_RAD = 4096 / (2 * math.pi)
@@ -97,8 +97,6 @@ class LeapHand(Robot):
             config = TaskConfig(physics=self.config.physics, randomization=Randomization(enabled=False, pushes=False))
             self.twin = CubeRotation(self.hand, load_grasps(self.hand, self.config.physics, threads=1, progress=False),
                                      1, config, threads=1, auto_reset=False)
-            self.twin.bucket[0] = NOMINAL_SCALE  # the real cube, not bucket 0's smaller one
-            self.twin.reset()
             attach_hand(self.hand)
             return
         self.bus.connect()  # pings every motor the hand has, at its baud rate; a missing one is named

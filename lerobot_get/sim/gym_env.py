@@ -26,7 +26,7 @@ from lerobot_get.hands import get_hand, hand_code
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.render import TaskRenderer
 from lerobot_get.sim.scene import PHYSICS
-from lerobot_get.sim.task import NOMINAL_SCALE, SCALE_BUCKETS, CubeRotation, Randomization, TaskConfig
+from lerobot_get.sim.task import SCALE_BUCKETS, CubeRotation, Randomization, TaskConfig
 
 
 class LeapCubeRotateEnv(gym.Env):
@@ -74,10 +74,10 @@ class LeapCubeRotateEnv(gym.Env):
         task = self._task
         if seed is not None:  # the same seed gives the same episode, first reset or not
             task.rng = np.random.default_rng(seed)
-        # A one-env task would hold bucket 0's small cube in every episode (env i uses bucket i % 5), so
-        # lerobot-eval's episodes would all see a 0.9 cube: each episode takes a bucket instead.
-        task.bucket[0] = (SCALE_BUCKETS[task.rng.integers(len(SCALE_BUCKETS))] if self.config.randomization.enabled
-                          else NOMINAL_SCALE)
+        if self.config.randomization.enabled:
+            # A one-env task would hold bucket 0's small cube in every episode (env i uses bucket i % 5), so
+            # lerobot-eval's episodes would all see a 0.9 cube: each episode takes a bucket instead.
+            task.bucket[0] = SCALE_BUCKETS[task.rng.integers(len(SCALE_BUCKETS))]
         task.reset()
         return self._obs(), {"is_success": False}
 

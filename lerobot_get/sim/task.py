@@ -17,7 +17,7 @@ from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
 SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
-NOMINAL_SCALE = 1.0  # the real cube's (CUBE_SIZE): the bucket of a cube that is not randomised
+NOMINAL_SCALE = 1.0  # the real cube's (CUBE_SIZE): every env's bucket when randomisation is off
 # Training draws its cubes from a pool this size per bucket (``Randomization.cubes_per_scale``).
 TRAINING_CUBES_PER_SCALE = 16
 SKIP_AFTER_RESET = 3  # control steps after a reset not counted by the metric (GET-Zero)
@@ -119,7 +119,9 @@ class CubeRotation:
             if g.ndim != 2 or g.shape[1] != width or len(g) == 0:
                 raise ValueError(f"grasp cache for cube scale {s}: expected a non-empty (n, {width}) array, "
                                  f"got {g.shape}")
-        self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] for i in range(num_envs)])
+        # env i takes bucket i % 5, so a batch holds every cube size; a cube that is not randomised is the real one
+        self.bucket = np.array([SCALE_BUCKETS[i % len(SCALE_BUCKETS)] if self.config.randomization.enabled
+                                else NOMINAL_SCALE for i in range(num_envs)])
         self.cubes = self._draw_cubes()
 
         n = num_envs
