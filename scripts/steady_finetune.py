@@ -1,0 +1,51 @@
+"""Continue an expert that turns the cube fast enough but drops it too often, with a heavier drop penalty.
+
+A hand's run can pass GET-Zero's speed bar (>= 12 deg/s) and still fail our drop limit (<= 2 drops/min):
+144 scored 14.84 deg/s at 3.12 drops/min after 900 iterations (docs/experts.md, session 9). This begins a
+new run from that run's own actor (``--from``, a ``policy.pt`` with its ``manifest.json``), with the
+task's drop weight multiplied by ``--drop-scale``, and stops like the farm at the first quick evaluation
+at ``--stop-at`` deg/s and <= 2 drops/min. Prints the manifest's protocol score as JSON.
+
+    python scripts/steady_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \
+        --out outputs/experts_s10/144_steady/seed0 --drop-scale 3 --iterations 400 --threads 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+from pathlib import Path
+
+import torch
+
+from lerobot_get.experts.train import ExpertConfig, train_expert
+from lerobot_get.hands import get_hand
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hand", required=True)
+    parser.add_argument("--from", dest="source", type=Path, required=True, help="policy.pt to begin from")
+    parser.add_argument("--out", type=Path, required=True, help="run folder")
+    parser.add_argument("--drop-scale", type=float, default=3.0, help="multiplies the task's drop weight")
+    parser.add_argument("--iterations", type=int, default=400)
+    parser.add_argument("--stop-at", type=float, default=13.0)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args()
+    if args.drop_scale <= 0:
+        raise SystemExit(f"--drop-scale must be > 0, got {args.drop_scale}")
+    torch.set_num_threads(args.threads)
+    config = ExpertConfig(threads=args.threads)
+    reward = dataclasses.replace(config.task.reward, drop=config.task.reward.drop * args.drop_scale)
+    config = dataclasses.replace(config, task=dataclasses.replace(config.task, reward=reward))
+    manifest = train_expert(get_hand(args.hand), args.out, seed=args.seed, iterations=args.iterations,
+                            resume=(args.out / "checkpoint.pt").exists(), config=config,
+                            warm_start=args.source, stop_at=args.stop_at)
+    print(json.dumps({"hand": args.hand, "drop_weight": reward.drop, "score": manifest["score"],
+                      "passes": manifest["passes"], "env_steps": manifest.get("env_steps")}))
+
+
+if __name__ == "__main__":
+    main()
