@@ -2,8 +2,9 @@
 
 A hand's run can pass GET-Zero's speed bar (>= 12 deg/s) and still fail our drop limit (<= 2 drops/min):
 144 scored 14.84 deg/s at 3.12 drops/min after 900 iterations (docs/experts.md, session 9). This begins a
-new run from that run's own actor (``--from``, a ``policy.pt`` with its ``manifest.json``), with the
-task's drop weight multiplied by ``--drop-scale``, and stops like the farm at the first quick evaluation
+new run from that run (``--from``, its ``policy.pt`` with ``manifest.json`` and ``checkpoint.pt`` beside
+it: actor, action std, critic and optimiser go on whole), with the task's drop weight multiplied by
+``--drop-scale``, and stops like the farm at the first quick evaluation
 at ``--stop-at`` deg/s and <= 2 drops/min. Prints the manifest's protocol score as JSON.
 
     python scripts/steady_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \

@@ -262,9 +262,23 @@ class ExpertTraining:
 
     def start_from(self, policy: Path) -> None:
         """Begin from a shipped expert's actor (see :mod:`lerobot_get.experts.warm_start`), and score it as
-        it is: the curve's first point, at 0 steps, is how well the source's gait transfers unchanged."""
-        warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.warm_source, self.hand,
-                         self.task_config.history)
+        it is: the curve's first point, at 0 steps, is how well the source's gait transfers unchanged.
+
+        A ``policy.pt`` of this same hand with its run's ``checkpoint.pt`` beside it is continued whole:
+        actor, action std, critic and optimiser (rsl-rl's own partial load), so a run can go on under other
+        settings (a heavier drop penalty) without the fresh critic and std of a warm start, which took 144
+        from 13.4 to 9.5 deg/s and 3.1 to 5.4 drops/min in its first 0.4M steps (docs/experts.md, session 10).
+        """
+        checkpoint = Path(policy).with_name("checkpoint.pt")
+        if self.warm_source.id == self.hand.id and checkpoint.exists():
+            try:
+                with contextlib.redirect_stdout(self.log):
+                    self.runner.load(str(checkpoint), load_cfg={"actor": True, "critic": True, "optimizer": True})
+            except (RuntimeError, ValueError, KeyError) as e:
+                raise ExpertError(f"warm start {checkpoint} cannot be continued: {str(e).splitlines()[0]}") from None
+        else:
+            warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.warm_source, self.hand,
+                             self.task_config.history)
         self.quick_eval()
         self.warm_point = 1
 
