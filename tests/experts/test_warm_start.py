@@ -163,3 +163,29 @@ def test_a_warm_started_run_begins_as_its_source_and_records_it(tmp_path, monkey
     stamp = manifest.stat().st_mtime_ns
     farm(["139"], tmp_path / "farm", **args)  # stopped at the bar and kept it in its final score: finished
     assert manifest.stat().st_mtime_ns == stamp
+
+
+@pytest.mark.slow
+def test_a_warm_start_from_the_same_hands_run_continues_it_whole(tmp_path):
+    import dataclasses
+
+    hand = get_hand("139")
+    first = tmp_path / "first"
+    train_expert(hand, first, iterations=1, config=ExpertConfig(**TINY_WARM), progress=False)
+    heavier = ExpertConfig(**TINY_WARM)
+    heavier = dataclasses.replace(heavier, task=dataclasses.replace(
+        heavier.task, reward=dataclasses.replace(heavier.task.reward, drop=3 * heavier.task.reward.drop)))
+    manifest = train_expert(hand, tmp_path / "steady", iterations=0, config=heavier, progress=False,
+                            warm_start=first / "policy.pt")
+    assert manifest["warm_start"]["hand"] == "139"
+    saved = [torch.load(run / "checkpoint.pt", weights_only=False) for run in (first, tmp_path / "steady")]
+    for part in ("actor_state_dict", "critic_state_dict"):  # action std and critic included, not fresh
+        for name, tensor in saved[0][part].items():
+            torch.testing.assert_close(saved[1][part][name], tensor, msg=f"{part} {name}")
+    assert saved[1]["infos"]["identity"]["reward"]["drop"] == 3 * saved[0]["infos"]["identity"]["reward"]["drop"]
+
+    (first / "checkpoint.pt").unlink()  # a policy.pt alone: the motor-id warm start, with a fresh critic
+    train_expert(hand, tmp_path / "mapped", iterations=0, config=heavier, progress=False,
+                 warm_start=first / "policy.pt")
+    mapped = torch.load(tmp_path / "mapped" / "checkpoint.pt", weights_only=False)
+    assert not torch.equal(mapped["critic_state_dict"]["mlp.0.weight"], saved[0]["critic_state_dict"]["mlp.0.weight"])
