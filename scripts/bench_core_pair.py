@@ -8,12 +8,12 @@ This measures, in alternating slices on the task's own batch (hand 001, the trai
 
 - ``solo``: one process's raw mj_step/s, the other core idle;
 - ``pair``: two processes at once, their mj_step/s summed;
-- ``batched``: the 2-thread ``BatchSim`` control steps/s.
+- ``batched``: the ``BatchSim`` control steps/s on 1 and on 2 threads (the same cubes and grasps).
 
-and prints JSON with ``pair_over_two_solo`` (the machine's own 2-core scaling) and the batch ratio against
-both references. Run it on an otherwise idle machine:
+and prints JSON with ``pair_over_two_solo`` (the machine's own 2-core scaling), ``two_threads_over_one``
+(the batch's in-process thread scaling) and the batch ratios. Run it on an otherwise idle machine:
 
-    python scripts/bench_core_pair.py --envs 256 --seconds 8 --out docs/results/bench_core_pair.json
+    python scripts/bench_core_pair.py --envs 64 256 1024 --seconds 8 --out docs/results/bench_core_pair.json
 """
 
 from __future__ import annotations
@@ -51,37 +51,44 @@ def raw_in_processes(args: tuple, processes: int) -> float:
     return float(sum(rates))
 
 
+def measure(envs: int, seconds: float, slices: int) -> dict:
+    """One batch size: solo, pair and the batch on 1 and on 2 threads (same cubes and grasps), in slices."""
+    hand = get_hand("001")
+    config = TaskConfig(physics="fast", randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
+    grasps = load_grasps(hand, "fast", progress=False)
+    slice_s = seconds / slices
+    with closing(CubeRotation(hand, grasps, envs, config, seed=0, threads=2)) as task, \
+            closing(CubeRotation(hand, grasps, envs, config, seed=0, threads=1)) as one_thread:
+        sample = np.unique(np.linspace(0, task.num_envs - 1, 64).astype(int))
+        raw_args = ([task.sim.models[i] for i in sample], task.sim.state[sample], task.target[sample],
+                    task.substeps, slice_s)
+        rates = {"solo": [], "pair": [], "batched_1_thread": [], "batched_2_threads": []}
+        for _ in range(slices):
+            rates["solo"].append(raw_in_processes(raw_args, 1))
+            rates["pair"].append(raw_in_processes(raw_args, 2))
+            rates["batched_1_thread"].append(batched_rate(one_thread, slice_s))
+            rates["batched_2_threads"].append(batched_rate(task, slice_s))
+        substeps = task.substeps
+    solo, pair, one, two = (float(np.mean(rates[k])) for k in rates)
+    return {"envs": envs, "solo_raw_steps_per_s": round(solo, 1), "pair_raw_steps_per_s": round(pair, 1),
+            "control_steps_per_s": {"1_thread": round(one, 1), "2_threads": round(two, 1)},
+            "pair_over_two_solo": round(pair / (2 * solo), 3),  # the machine's own 2-core scaling
+            "ratio_1_thread": round(one * substeps / solo, 3),
+            "ratio_2_threads": round(two * substeps / (2 * solo), 3),  # what bench sim reports
+            "ratio_2_threads_vs_pair": round(two * substeps / pair, 3),
+            "two_threads_over_one": round(two / (2 * one), 3),  # the in-process thread scaling
+            "slices": {k: [round(x) for x in v] for k, v in rates.items()}}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--envs", type=int, default=256)
-    parser.add_argument("--seconds", type=float, default=8.0, help="batched stepping in all; raw runs as long")
+    parser.add_argument("--envs", type=int, nargs="+", default=[64, 256, 1024])
+    parser.add_argument("--seconds", type=float, default=8.0, help="batched stepping per arm; raw runs as long")
     parser.add_argument("--slices", type=int, default=4)
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
-    hand = get_hand("001")
-    config = TaskConfig(physics="fast", randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
-    with closing(CubeRotation(hand, load_grasps(hand, "fast", progress=False), args.envs, config, seed=0,
-                              threads=2)) as task:
-        envs = np.unique(np.linspace(0, task.num_envs - 1, 64).astype(int))
-        slice_s = args.seconds / args.slices
-        raw_args = ([task.sim.models[i] for i in envs], task.sim.state[envs], task.target[envs], task.substeps,
-                    slice_s)
-        solo, pair, batched = [], [], []
-        for _ in range(args.slices):
-            solo.append(raw_in_processes(raw_args, 1))
-            pair.append(raw_in_processes(raw_args, 2))
-            batched.append(batched_rate(task, slice_s))
-        substeps = task.substeps
-    solo_rate, pair_rate, batched_rate_ = (float(np.mean(x)) for x in (solo, pair, batched))
-    result = {"hand": hand.id, "envs": args.envs, "threads": 2, "substeps": substeps,
-              "cpu": cpu_model(), "cpu_flags": cpu_flags(),
-              "solo_raw_steps_per_s": round(solo_rate, 1), "pair_raw_steps_per_s": round(pair_rate, 1),
-              "batched_control_steps_per_s": round(batched_rate_, 1),
-              "pair_over_two_solo": round(pair_rate / (2 * solo_rate), 3),
-              "ratio_vs_two_solo": round(batched_rate_ * substeps / (2 * solo_rate), 3),
-              "ratio_vs_pair": round(batched_rate_ * substeps / pair_rate, 3),
-              "slices": {"solo": [round(x) for x in solo], "pair": [round(x) for x in pair],
-                         "batched": [round(x) for x in batched]}}
+    result = {"hand": "001", "physics": "fast", "cpu": cpu_model(), "cpu_flags": cpu_flags(),
+              "runs": [measure(n, args.seconds, args.slices) for n in args.envs]}
     text = json.dumps(result, indent=1)
     print(text)
     if args.out:
