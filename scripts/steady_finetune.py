@@ -8,7 +8,8 @@ it: actor, action std, critic and optimiser go on whole), with the task's drop w
 at ``--stop-at`` deg/s and <= 2 drops/min. Prints the manifest's protocol score as JSON.
 
     python scripts/steady_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \
-        --out outputs/experts_s10/144_steady/seed0 --drop-scale 3 --iterations 400 --threads 1
+        --out outputs/experts_s10/144_steady/seed0 --drop-scale 3 --iterations 400 --threads 1 \
+        --ship checkpoints/experts
 """
 
 from __future__ import annotations
@@ -20,7 +21,8 @@ from pathlib import Path
 
 import torch
 
-from lerobot_get.experts.train import ExpertConfig, train_expert
+from lerobot_get.experts.farm import replace_expert_folder
+from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.hands import get_hand
 
 
@@ -34,6 +36,7 @@ def main() -> None:
     parser.add_argument("--stop-at", type=float, default=13.0)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--ship", type=Path, help="if the run meets the bar, copy it to SHIP/<hand>/ as the farm does")
     args = parser.parse_args()
     if args.drop_scale <= 0:
         raise SystemExit(f"--drop-scale must be > 0, got {args.drop_scale}")
@@ -44,6 +47,8 @@ def main() -> None:
     manifest = train_expert(get_hand(args.hand), args.out, seed=args.seed, iterations=args.iterations,
                             resume=(args.out / "checkpoint.pt").exists(), config=config,
                             warm_start=args.source, stop_at=args.stop_at)
+    if args.ship and meets_bar(manifest["score"]):
+        replace_expert_folder(args.ship / args.hand, args.out / "policy.pt", manifest)
     print(json.dumps({"hand": args.hand, "drop_weight": reward.drop, "score": manifest["score"],
                       "passes": manifest["passes"], "env_steps": manifest.get("env_steps")}))
 

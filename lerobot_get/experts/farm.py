@@ -73,7 +73,7 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
             best = _best(manifests)
             passes = meets_bar(best["score"])
             for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship and passes else []):
-                _replace_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
+                replace_expert_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
             summary |= {"best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
                         "drops_per_min": best["score"]["drops_per_min"],
                         "passes": passes,
@@ -132,7 +132,7 @@ def _read_summaries(path: Path) -> dict[str, dict]:
                           "move it away to start a new one") from None
 
 
-def _replace_folder(target: Path, policy: Path, manifest: dict) -> None:
+def replace_expert_folder(target: Path, policy: Path, manifest: dict) -> None:
     """``target`` becomes {policy.pt, manifest.json} of one seed, swapped in whole (never half of each)."""
     staging, old = target.with_name(f".{target.name}.new"), target.with_name(f".{target.name}.old")
     for leftover in (staging, old):
