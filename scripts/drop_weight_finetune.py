@@ -1,13 +1,15 @@
-"""Continue an expert that turns the cube fast enough but drops it too often, with a heavier drop penalty.
+"""Continue an expert's run with its drop penalty scaled (heavier: drops too often; lighter: slow but steady).
 
 A hand's run can pass GET-Zero's speed bar (>= 12 deg/s) and still fail our drop limit (<= 2 drops/min):
-144 scored 14.84 deg/s at 3.12 drops/min after 900 iterations (docs/experts.md, session 9). This begins a
-new run from that run (``--from``, its ``policy.pt`` with ``manifest.json`` and ``checkpoint.pt`` beside
-it: actor, action std, critic and optimiser go on whole), with the task's drop weight multiplied by
-``--drop-scale``, and stops like the farm at the first quick evaluation
-at ``--stop-at`` deg/s and <= 2 drops/min. Prints the manifest's protocol score as JSON.
+144 scored 14.84 deg/s at 3.12 drops/min after 900 iterations; continued with the drop weight x3 it met
+the bar (docs/experts.md, session 10). Other hands end below 12 deg/s with drops to spare (141: 10.28 at
+0.77 drops/min), where a lighter penalty may buy speed with some of that margin. This begins a new run
+from the old one (``--from``, its ``policy.pt`` with ``manifest.json`` and ``checkpoint.pt`` beside it:
+actor, action std, critic and optimiser go on whole), with the task's drop weight multiplied by
+``--drop-scale``, and stops like the farm at the first quick evaluation at ``--stop-at`` deg/s and <= 2
+drops/min. Prints the manifest's protocol score as JSON; ``--ship`` copies a run that meets the bar.
 
-    python scripts/steady_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \
+    python scripts/drop_weight_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \
         --out outputs/experts_s10/144_steady/seed0 --drop-scale 3 --iterations 400 --threads 1 \
         --ship checkpoints/experts
 """
