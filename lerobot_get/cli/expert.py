@@ -130,7 +130,8 @@ def add_parser(sub) -> None:
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--warm-start", metavar="EXPERT",
                    help="begin from a shipped expert's actor, weights mapped by motor id: 'nearest' (by graph), "
-                        "expert:ID, or a policy.pt path")
+                        "expert:ID, or a policy.pt path (one of --hand's own runs, checkpoint.pt beside it, "
+                        "goes on whole: actor, std, critic, optimiser)")
     p.set_defaults(func=cmd_expert_train)
 
     p = es.add_parser("farm", parents=[training], help="train many hands x seeds, keep the best seed per hand")
