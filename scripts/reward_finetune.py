@@ -7,8 +7,8 @@ the bar (docs/experts.md, session 10). Other hands end below 12 deg/s with drops
 This begins a new run from the old one (``--from``, its ``policy.pt`` with ``manifest.json`` and
 ``checkpoint.pt`` beside it: actor, action std, critic and optimiser go on whole), with each named term
 of the task's ``RewardWeights`` multiplied by its factor, and stops like the farm at the first quick
-evaluation at ``--stop-at`` deg/s and <= 2 drops/min. Prints the protocol score as JSON; ``--ship``
-copies a run that meets the bar the farm's way.
+evaluation at ``--stop-at`` deg/s and <= 2 drops/min. Without ``--from`` it trains from scratch.
+Prints the protocol score as JSON; ``--ship`` copies a run that meets the bar the farm's way.
 
     python scripts/reward_finetune.py --hand 144 --from outputs/experts_s9/144/seed0/policy.pt \
         --out outputs/experts_s10/144_steady/seed0 --scale drop=3 --iterations 400 --threads 1 \
@@ -48,7 +48,7 @@ def scaled_weights(weights, scales: list[str]) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hand", required=True)
-    parser.add_argument("--from", dest="source", type=Path, required=True, help="policy.pt to begin from")
+    parser.add_argument("--from", dest="source", type=Path, help="policy.pt to begin from (none: from scratch)")
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--scale", action="append", required=True, metavar="TERM=FACTOR",
                         help="multiply reward term TERM (drop, pose, torque, cube_linvel, yaw_rate) by FACTOR")
