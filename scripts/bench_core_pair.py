@@ -28,7 +28,7 @@ import numpy as np
 
 from lerobot_get.hands import get_hand
 from lerobot_get.machine import cpu_flags, cpu_model
-from lerobot_get.sim.bench import batched_rate, raw_step_rate
+from lerobot_get.sim.bench import batched_rate, raw_load, raw_step_rate
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, TaskConfig
 
@@ -59,9 +59,7 @@ def measure(envs: int, seconds: float, slices: int) -> dict:
     slice_s = seconds / slices
     with closing(CubeRotation(hand, grasps, envs, config, seed=0, threads=2)) as task, \
             closing(CubeRotation(hand, grasps, envs, config, seed=0, threads=1)) as one_thread:
-        sample = np.unique(np.linspace(0, task.num_envs - 1, 64).astype(int))
-        raw_args = ([task.sim.models[i] for i in sample], task.sim.state[sample], task.target[sample],
-                    task.substeps, slice_s)
+        raw_args = (*raw_load(task), task.substeps, slice_s)
         rates = {"solo": [], "pair": [], "batched_1_thread": [], "batched_2_threads": []}
         for _ in range(slices):
             rates["solo"].append(raw_in_processes(raw_args, 1))

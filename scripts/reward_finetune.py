@@ -38,7 +38,7 @@ def scaled_weights(weights, scales: list[str]) -> dict[str, float]:
         try:
             value = float(factor)
         except ValueError:
-            value = float("nan")
+            value = 0.0  # refused below with the rest
         if term not in terms or not value > 0:
             raise SystemExit(f"--scale {item!r}: want TERM=FACTOR with TERM one of {sorted(terms)} and FACTOR > 0")
         out[term] = getattr(weights, term) * value

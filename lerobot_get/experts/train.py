@@ -430,7 +430,8 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
     """Train (or resume) an expert for ``hand`` in ``out``; returns the manifest written next to ``policy.pt``.
 
     ``warm_start``: a shipped expert's ``policy.pt`` whose actor the run begins from (weights mapped by
-    motor id; a resumed run must name the same one, its checkpoint holds the weights). ``stop_at``: end
+    motor id; one of this hand's own runs goes on whole, see ``ExpertTraining.start_from``; a resumed run
+    must name the same one, its checkpoint holds the weights). ``stop_at``: end
     at the first quick evaluation with >= that many deg/s and <= 2 drops/min (the farm's time to the bar).
 
     ``checkpoint.pt`` holds weights, optimiser, the run's counters and curve, and the random states, in

@@ -58,12 +58,18 @@ def batched_rate(task: CubeRotation, seconds: float) -> float:
     return rate
 
 
+def raw_load(task: CubeRotation, envs: int = 64) -> tuple[list[mujoco.MjModel], np.ndarray, np.ndarray]:
+    """``raw_step_rate``'s share of ``task``'s batch: up to ``envs`` envs spread over its cube buckets, as
+    (models, full-physics states (n, nstate), PD targets (n, dof))."""
+    sample = np.unique(np.linspace(0, task.num_envs - 1, envs).astype(int))
+    return [task.sim.models[i] for i in sample], task.sim.state[sample], task.target[sample]
+
+
 def batch_ratio(task: CubeRotation, threads: int, seconds: float, slices: int = 4) -> dict:
     """The batched rate of ``task`` (stepped on ``threads`` threads) as a fraction of ``threads`` x the raw
     rate on up to 64 of its envs, spread over its cube buckets. The two alternate in ``slices`` short runs
     (``seconds`` of batched stepping in all, half that raw), so both see the same machine speed."""
-    envs = np.unique(np.linspace(0, task.num_envs - 1, 64).astype(int))
-    models, state, targets = [task.sim.models[i] for i in envs], task.sim.state[envs], task.target[envs]
+    models, state, targets = raw_load(task)
     raws, rates = [], []
     for _ in range(slices):
         raws.append(raw_step_rate(models, state, targets, task.substeps, seconds / 2 / slices))
