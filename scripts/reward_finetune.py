@@ -1,5 +1,7 @@
 """Continue an expert's run with some reward weights scaled (``--scale drop=3``, ``--scale pose=0.3``).
 
+``--scale yaw_rate_clip=0.5`` halves the experts' rewarded yaw-rate bound, 0.5 rad/s, to GET-Zero's 0.25.
+
 A hand's run can pass GET-Zero's speed bar (>= 12 deg/s) and still fail our drop limit (<= 2 drops/min):
 144 scored 14.84 deg/s at 3.12 drops/min after 900 iterations; continued with the drop weight x3 it met
 the bar (docs/experts.md, session 10). Other hands end below 12 deg/s with drops to spare (141: 10.28 at
@@ -30,8 +32,9 @@ from lerobot_get.hands import get_hand
 
 
 def scaled_weights(weights, scales: list[str]) -> dict[str, float]:
-    """``{term: weight x factor}`` for each ``TERM=FACTOR`` in ``scales``; SystemExit names a bad one."""
-    terms = {f.name for f in dataclasses.fields(weights)} - {"yaw_rate_clip", "cube_linvel_cap"}  # not weights
+    """``{term: value x factor}`` for each ``TERM=FACTOR`` in ``scales`` (a weight, or one of the two bounds
+    ``yaw_rate_clip`` and ``cube_linvel_cap``); SystemExit names a bad one."""
+    terms = {f.name for f in dataclasses.fields(weights)}
     out = {}
     for item in scales:
         term, _, factor = item.partition("=")
@@ -51,7 +54,8 @@ def main() -> None:
     parser.add_argument("--from", dest="source", type=Path, help="policy.pt to begin from (none: from scratch)")
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--scale", action="append", required=True, metavar="TERM=FACTOR",
-                        help="multiply reward term TERM (drop, pose, torque, cube_linvel, yaw_rate) by FACTOR")
+                        help="multiply reward term TERM (drop, pose, torque, cube_linvel, yaw_rate) or bound "
+                             "(yaw_rate_clip, cube_linvel_cap) by FACTOR")
     parser.add_argument("--iterations", type=int, default=400)
     parser.add_argument("--stop-at", type=float, default=13.0)
     parser.add_argument("--threads", type=int, default=1)

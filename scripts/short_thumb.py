@@ -15,6 +15,11 @@ With ``--grid``, the first hand's grasp cache instead for each 3-joint-thumb pos
 motors 12, 13 and 15 (the search that chose ``short_thumb_grasp_pose`` in hand_configs/leap_v1.yaml):
 
     python scripts/short_thumb.py 124 --grid
+
+With ``--pose MOTOR=RAD ...``, every hand's grasp pose takes these angles for these motors (over the
+3-joint thumb's own), e.g. the ring stub of hands 142 and 024 (motor 9 alone, the fingertip on the palm):
+
+    python scripts/short_thumb.py 142 024 --pose 9=1.6
 """
 
 from __future__ import annotations
@@ -114,7 +119,21 @@ def main() -> None:
     parser.add_argument("hands", nargs="+")
     parser.add_argument("--physics", default="fast")
     parser.add_argument("--grid", action="store_true", help="grid over the 3-joint thumb's grasp pose")
+    parser.add_argument("--pose", nargs="+", default=[], metavar="MOTOR=RAD",
+                        help="grasp-pose angles that replace the base description's for these motors")
     args = parser.parse_args()
+    if args.pose:
+        base = base_hand()
+        try:
+            angles = {motor: float(rad) for motor, rad in (item.split("=") for item in args.pose)}
+        except ValueError:
+            raise SystemExit(f"--pose {' '.join(args.pose)}: each item must be MOTOR=RAD, e.g. 9=0.9") from None
+        unknown = sorted(set(angles) - set(base.grasp_pose))
+        if unknown:
+            raise SystemExit(f"--pose: no motor {', '.join(unknown)} in the base hand (motors are 0..15)")
+        thumb = {m: a for m, a in base.short_thumb_grasp_pose.items() if m not in angles}
+        posed = replace(base, grasp_pose=base.grasp_pose | angles, short_thumb_grasp_pose=thumb)
+        spec.base_hand = lambda: posed
     if args.grid:
         pose_grid(args.hands[0], args.physics)
         return

@@ -32,17 +32,26 @@ def graph_distance(a: Hand, b: Hand) -> int:
     return len(set(a.joint_names) ^ set(b.joint_names)) + len(extended[0] ^ extended[1])
 
 
+def stubs(hand: Hand) -> set[str]:
+    """The fingers of ``hand`` cut to one joint (MCP flexion driving the fingertip from the palm)."""
+    return {finger for finger, joints in hand.fingers.items() if joints == 1}
+
+
 def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path]:
     """The shipped expert to start ``hand`` from, never ``hand``'s own: the same thumb (3 or 4 joints) if any
-    has it, then one whose own score drops the cube at most ``STEADY_SOURCE_DROPS_PER_MIN``, then one whose
-    hand has every motor of ``hand`` (then no joint starts blind), the fewest graph differences, then the
-    lowest id. A train-split hand starts only from train-split experts, so no held-out hand shapes the
-    teachers the zero-shot student learns from.
+    has it, then the same fingers cut to a stub (one joint: the fingertip turns on the palm), then one whose
+    own score drops the cube at most ``STEADY_SOURCE_DROPS_PER_MIN``, then one whose hand has every motor of
+    ``hand`` (then no joint starts blind), the fewest graph differences, then the lowest id. A train-split
+    hand starts only from train-split experts, so no held-out hand shapes the teachers the zero-shot student
+    learns from.
 
     The thumb comes first because its grasp pose differs (``Hand.grasp_pose``): on hand 221 a 3-joint-thumb
-    source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8. Steadiness
-    next: on the short thumb's own grasp pose all three runs started from 119 (1.03 drops/min) learned to fling
-    the cube (4.5-11.2 drops/min), none of the twelve from steadier short-thumb experts did (docs/experts.md).
+    source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8. A stub is a
+    finger of another shape, not a shorter one: hand 204 (index stub) turned the cube at 7.6 deg/s from 194
+    (index stub, 1.37 drops/min) before any training, at 3.0 from the steadier 129 (whole index), and 129's
+    runs ended at 9.5-10.1 after 11M steps. Steadiness next: on the short thumb's own grasp pose all three
+    runs started from 119 (1.03 drops/min) learned to fling the cube (4.5-11.2 drops/min), none of the twelve
+    from steadier short-thumb experts did (docs/experts.md).
     """
     train_only = hand_split(hand.id) == "train"
     candidates = []
@@ -53,7 +62,8 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
             continue
         source = get_hand(source_id)
         drops_per_min = json.loads(manifest.read_text())["score"]["drops_per_min"]
-        rank = (source.has_short_thumb != hand.has_short_thumb, drops_per_min > STEADY_SOURCE_DROPS_PER_MIN,
+        rank = (source.has_short_thumb != hand.has_short_thumb, len(stubs(source) ^ stubs(hand)),
+                drops_per_min > STEADY_SOURCE_DROPS_PER_MIN,
                 not set(hand.joint_names) <= set(source.joint_names), graph_distance(hand, source), source.id)
         candidates.append((rank, source, manifest.with_name("policy.pt")))
     if not candidates:

@@ -11,7 +11,7 @@ from lerobot_get.errors import ExpertError
 from lerobot_get.experts.farm import farm
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, train_expert
-from lerobot_get.experts.warm_start import graph_distance, mapped_actor_state, nearest_expert, observation_slots
+from lerobot_get.experts.warm_start import graph_distance, mapped_actor_state, nearest_expert, observation_slots, stubs
 from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -73,6 +73,18 @@ def test_a_source_that_drops_the_cube_comes_after_steadier_ones(tmp_path):
     assert nearest_expert(get_hand("120"), root)[0].id == "119"
     # a flinging source still beats none of the same thumb
     assert nearest_expert(get_hand("120"), _experts(tmp_path / "only", ["119", "002"]))[0].id == "119"
+
+
+def test_a_finger_cut_to_its_stub_starts_from_the_same_stub_before_a_steadier_whole_finger(tmp_path):
+    """204 (1 3 2 4) has its index cut to a stub; 194 (1 3 4 4) too, 129 (4 3 2 4) has the whole index.
+    129 is steadier (194's own score drops the cube 1.37 times a minute) and would go first without the
+    stub rule; from 194, 204 turned the cube at 7.6 deg/s before any training, from 129 at 3.0."""
+    root = _experts(tmp_path, ["129", "194"])
+    assert stubs(get_hand("204")) == stubs(get_hand("194")) == {"index"} and not stubs(get_hand("129"))
+    assert json.loads((root / "194" / "manifest.json").read_text())["score"]["drops_per_min"] > 1.0
+    assert nearest_expert(get_hand("204"), root)[0].id == "194"
+    assert nearest_expert(get_hand("130"), root)[0].id == "129"  # no stub: the whole fingers' source, as before
+    assert nearest_expert(get_hand("204"), _experts(tmp_path / "whole", ["129"]))[0].id == "129"
 
 
 def test_a_train_hand_never_starts_from_a_held_out_hands_expert(tmp_path):
