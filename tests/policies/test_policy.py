@@ -13,6 +13,7 @@ from lerobot_get.cli import main
 from lerobot_get.hands import get_hand, hand_code
 from lerobot_get.hands.graph import embodiment_graph
 from lerobot_get.hands.kinematics import joint_positions as numpy_joint_positions
+from lerobot_get.machine import native_bf16
 from lerobot_get.policies.get import (
     ABLATIONS,
     GETConfig,
@@ -435,6 +436,8 @@ def test_lerobot_train_batches_get_their_history_in_memory(demos):
         policy.forward(frames)  # single frames, and no dataset to take their history from
 
 
+@pytest.mark.skipif(not native_bf16(), reason="this CPU has no bf16 matmul, so GETPolicy keeps fp32 "
+                    "(test_use_amp_stays_off_on_a_cpu_without_bf16)")
 def test_bf16_is_close_to_fp32_and_its_checkpoint_loads(tmp_path):
     from lerobot.policies.factory import get_policy_class
 
@@ -453,6 +456,16 @@ def test_bf16_is_close_to_fp32_and_its_checkpoint_loads(tmp_path):
     loaded = get_policy_class("get").from_pretrained(tmp_path).eval()
     frame = {k: v[:, -1] for k, v in batch.items() if k.startswith("observation.")}
     assert torch.allclose(loaded.select_action(frame), bf16.select_action(frame))
+
+
+def test_use_amp_stays_off_on_a_cpu_without_bf16(monkeypatch):
+    from lerobot_get.policies.get import configuration_get
+
+    monkeypatch.setattr(configuration_get, "native_bf16", lambda: False)  # emulated bf16 is slower than fp32
+    assert policy_config("small", use_amp=True).use_amp is False
+    assert policy_config("paper").use_amp is False  # unset: the paper size would take bf16 where it is native
+    monkeypatch.setattr(configuration_get, "native_bf16", lambda: True)
+    assert policy_config("small", use_amp=True).use_amp is True and policy_config("paper").use_amp is True
 
 
 def test_the_inference_cache_follows_hands_and_weights():
