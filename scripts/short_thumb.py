@@ -132,14 +132,18 @@ def main() -> None:
         if unknown:
             raise SystemExit(f"--pose: no motor {', '.join(unknown)} in the base hand (motors are 0..15)")
         thumb = {m: a for m, a in base.short_thumb_grasp_pose.items() if m not in angles}
-        posed = replace(base, grasp_pose=base.grasp_pose | angles, short_thumb_grasp_pose=thumb)
-        spec.base_hand = lambda: posed
+        use_base(replace(base, grasp_pose=base.grasp_pose | angles, short_thumb_grasp_pose=thumb))
     if args.grid:
         pose_grid(args.hands[0], args.physics)
         return
     for hand_id in args.hands:
         hand = get_hand(hand_id)
         print(json.dumps(grasp_report(hand, args.physics) | thumb_reach(hand)), flush=True)
+
+
+def use_base(posed) -> None:
+    """Every Hand reads its grasp pose from the base description: from now on it reads ``posed``."""
+    spec.base_hand = lambda: posed
 
 
 def pose_grid(hand_id: str, physics: str) -> None:
@@ -150,9 +154,7 @@ def pose_grid(hand_id: str, physics: str) -> None:
     keys = ("kept", "thumb_touches", "fingertips_on_cube_mean", "thumb_flexion_headroom_rad_median",
             "cube_palm_normal_mm_median", "thumb_tip_gap_mm_median")
     for pose in itertools.product([0.057, 0.6, 1.1, 1.57], [0.6, 1.073, 1.57], [0.8, 1.1, 1.35, 1.5]):
-        # the Hand reads its pose from the base description: swap in a base with this thumb pose
-        posed = replace(base, short_thumb_grasp_pose=dict(zip(("12", "13", "15"), pose)))
-        spec.base_hand = lambda posed=posed: posed
+        use_base(replace(base, short_thumb_grasp_pose=dict(zip(("12", "13", "15"), pose))))
         report = grasp_report(hand, physics)
         print(json.dumps({"pose_12_13_15": list(pose)} | {k: report[k] for k in keys}), flush=True)
 

@@ -53,7 +53,7 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
     runs started from 119 (1.03 drops/min) learned to fling the cube (4.5-11.2 drops/min), none of the twelve
     from steadier short-thumb experts did (docs/experts.md).
     """
-    train_only = hand_split(hand.id) == "train"
+    train_only, hand_stubs = hand_split(hand.id) == "train", stubs(hand)
     candidates = []
     for manifest in sorted(Path(root).glob("*/manifest.json")):
         source_id = manifest.parent.name
@@ -62,7 +62,7 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
             continue
         source = get_hand(source_id)
         drops_per_min = json.loads(manifest.read_text())["score"]["drops_per_min"]
-        rank = (source.has_short_thumb != hand.has_short_thumb, len(stubs(source) ^ stubs(hand)),
+        rank = (source.has_short_thumb != hand.has_short_thumb, len(stubs(source) ^ hand_stubs),
                 drops_per_min > STEADY_SOURCE_DROPS_PER_MIN,
                 not set(hand.joint_names) <= set(source.joint_names), graph_distance(hand, source), source.id)
         candidates.append((rank, source, manifest.with_name("policy.pt")))
