@@ -20,7 +20,7 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import torch
@@ -65,6 +65,12 @@ def expert_task() -> TaskConfig:
     """
     return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5),
                       randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
+
+
+# What shapes the learning, beyond the task, the batch and the networks (which a run's identity names on
+# their own). The rest (threads, bf16, evaluation and checkpoint cadence) may change when a run resumes.
+TRAINING_SETTINGS = ("init_std", "learning_rate", "desired_kl", "epochs", "mini_batches", "gamma", "lam",
+                     "entropy_coef", "pushes")
 
 
 @dataclass
@@ -117,6 +123,12 @@ class ExpertConfig:
                 for name in ("actor_hidden", "critic_hidden") if not v[name] or min(v[name]) < 1]
         if bad:
             raise ValueError(f"ExpertConfig: {'; '.join(bad)}")
+
+    def changed_training(self) -> dict:
+        """The ``TRAINING_SETTINGS`` that differ from their defaults, ``{name: value}``: part of a run's
+        identity, so that a run is resumed under the settings it began with, and shown in its curve's label."""
+        return {f.name: getattr(self, f.name) for f in fields(self)
+                if f.name in TRAINING_SETTINGS and getattr(self, f.name) != f.default}
 
     def rsl_rl(self) -> dict:
         """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
@@ -251,6 +263,8 @@ class ExpertTraining:
                          "warm_start": self.warm_start and self.warm_start["hand"],
                          # episodes start from grasps around this pose: another pose is another task
                          "grasp_pose": [round(float(a), 4) for a in hand.grasp_pose]}
+        if config.changed_training():  # only then: runs on the defaults keep the identity they always had
+            self.identity["training"] = config.changed_training()
         self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
                       "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         self.steps_per_iteration = config.num_envs * config.steps_per_env

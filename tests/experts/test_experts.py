@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 from contextlib import closing
-from dataclasses import replace
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +63,9 @@ def test_tiny_training_resumes_and_its_policy_evaluates(tmp_path, capsys, monkey
     saved = torch.load(out / "checkpoint.pt", weights_only=False)
     with pytest.raises(ExpertError, match="holds a run of"):
         train_expert(hand, out, seed=2, iterations=4, resume=True, config=ExpertConfig(**TINY), progress=False)
+    with pytest.raises(ExpertError, match="holds a run of"):  # so is another PPO setting
+        train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY, desired_kl=0.02),
+                     progress=False)
     with pytest.raises(ExpertError, match="holds a run of"):  # another reward is another experiment
         train_expert(hand, out, seed=1, iterations=4, resume=True, config=ExpertConfig(**TINY, task=TaskConfig()),
                      progress=False)
@@ -255,6 +258,15 @@ def test_plot_reads_the_longer_of_manifest_and_progress(tmp_path):
                                                         "warm_start": {"hand": "011"},
                                                         "config": {"mixed_precision": True}}))
     assert read_curve(tmp_path)[0] == "hand 022 seed 1, from 011, bf16 update"
+    # a run's changed PPO settings: in progress, the identity's own; in a manifest, the whole config
+    (tmp_path / "manifest.json").unlink()  # a run still training
+    (tmp_path / "progress.json").write_text(json.dumps({"identity": {"hand": "001", "seed": 0, "training": {
+        "desired_kl": 0.02, "pushes": False}}, "curve": [point] * 5}))
+    assert read_curve(tmp_path)[0] == "hand 001 seed 0, desired_kl 0.02, pushes False"
+    config = asdict(ExpertConfig(init_std=0.3, mixed_precision=False))
+    (tmp_path / "manifest.json").write_text(json.dumps({"hand": "001", "seed": 0, "curve": [point] * 6,
+                                                        "config": config}))
+    assert read_curve(tmp_path)[0] == "hand 001 seed 0, yaw clip 0.5, init_std 0.3"
 
 
 def test_plot_gives_each_of_many_runs_its_own_colour(tmp_path, monkeypatch):
