@@ -13,7 +13,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from lerobot_get.errors import ExpertError  # noqa: E402
-from lerobot_get.experts.train import PASS_DEG_PER_S, TRAINING_SETTINGS, ExpertConfig  # noqa: E402
+from lerobot_get.experts.train import PASS_DEG_PER_S, changed_training  # noqa: E402
 from lerobot_get.files import write_atomic  # noqa: E402
 from lerobot_get.sim.task import RewardWeights  # noqa: E402
 
@@ -25,13 +25,6 @@ def reward_label(reward: dict) -> str:
     getzero = asdict(RewardWeights())
     return ", ".join(f"{_TERM_NAMES.get(name, name)} {value:g}" for name, value in reward.items()
                      if name in getzero and value != getzero[name])
-
-
-def training_label(settings: dict) -> str:
-    """The training settings (``TRAINING_SETTINGS``) in ``settings`` that differ from ``ExpertConfig``'s."""
-    default = ExpertConfig()
-    return ", ".join(f"{name} {settings[name]}" for name in TRAINING_SETTINGS
-                     if name in settings and settings[name] != getattr(default, name))
 
 
 def read_curve(run: Path) -> tuple[str, list[dict]]:
@@ -48,9 +41,10 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     source = who.get("warm_start")  # progress: the source hand's id; manifest: {"hand", "policy"}
     source = source["hand"] if isinstance(source, dict) else source
     bf16 = config.get("mixed_precision")  # absent before session 9: fp32
-    training = who.get("training") or config  # progress: only the changed ones; manifest: the whole config
+    training = changed_training(who.get("training") or config)  # progress: the changed ones; manifest: all
     label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {}),
-                                    training_label(training), source and f"from {source}", bf16 and "bf16 update"]))
+                                    *(f"{name} {value}" for name, value in training.items()),
+                                    source and f"from {source}", bf16 and "bf16 update"]))
     return label, data["curve"]
 
 

@@ -124,12 +124,6 @@ class ExpertConfig:
         if bad:
             raise ValueError(f"ExpertConfig: {'; '.join(bad)}")
 
-    def changed_training(self) -> dict:
-        """The ``TRAINING_SETTINGS`` that differ from their defaults, ``{name: value}``: part of a run's
-        identity, so that a run is resumed under the settings it began with, and shown in its curve's label."""
-        return {f.name: getattr(self, f.name) for f in fields(self)
-                if f.name in TRAINING_SETTINGS and getattr(self, f.name) != f.default}
-
     def rsl_rl(self) -> dict:
         """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
         return copy.deepcopy({
@@ -149,6 +143,14 @@ class ExpertConfig:
             "critic": {"class_name": "MLPModel", "hidden_dims": list(self.critic_hidden), "activation": "elu",
                        "obs_normalization": True},
         })
+
+
+def changed_training(settings: dict) -> dict:
+    """The ``TRAINING_SETTINGS`` in ``settings`` (an ``ExpertConfig``'s fields, or a manifest's ``config``) that
+    differ from ``ExpertConfig``'s defaults, ``{name: value}``: part of a run's identity, so that a run is
+    resumed under the settings it began with, and shown in its curve's label."""
+    defaults = {f.name: f.default for f in fields(ExpertConfig)}
+    return {name: settings[name] for name in TRAINING_SETTINGS if name in settings and settings[name] != defaults[name]}
 
 
 def _commit() -> str | None:
@@ -263,8 +265,8 @@ class ExpertTraining:
                          "warm_start": self.warm_start and self.warm_start["hand"],
                          # episodes start from grasps around this pose: another pose is another task
                          "grasp_pose": [round(float(a), 4) for a in hand.grasp_pose]}
-        if config.changed_training():  # only then: runs on the defaults keep the identity they always had
-            self.identity["training"] = config.changed_training()
+        if training := changed_training(vars(config)):  # only then: runs on the defaults keep their identity
+            self.identity["training"] = training
         self.state = {"identity": self.identity, "iteration": 0, "env_steps": 0, "wall_s": 0.0,
                       "time_to_pass_s": None, "steps_to_pass": None, "curve": []}
         self.steps_per_iteration = config.num_envs * config.steps_per_env
