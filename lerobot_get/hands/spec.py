@@ -5,6 +5,7 @@ The base LEAP v1 description a hand refers to (link kinds, fingers, motor ids) i
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -12,6 +13,16 @@ import numpy as np
 
 from lerobot_get.errors import HandError
 from lerobot_get.hands.base import MOTOR_IDS, Geom, base_hand
+
+JOINT_LIMIT_RAD = math.pi
+"""Every joint limit lies strictly inside (-JOINT_LIMIT_RAD, +JOINT_LIMIT_RAD) rad.
+
+A LEAP motor reads angle = joint angle + pi, homed so the flat open hand (0 rad) is 2048 ticks, the
+middle of the single turn 0..4095 ticks. Joint angles in (-pi, pi) are that one turn around the
+calibrated zero. In current-based position mode the motor follows multi-turn goals (it ignores its
+own position limits), so a limit outside that turn would let a target wind a finger turns past its
+stop; the twin (MuJoCo joint range) and the real hand (goal clamp) both use these same limits.
+"""
 
 
 @dataclass(frozen=True)
@@ -205,8 +216,16 @@ def hand_from_parts(hand_id: str, joints: list[Joint], links: list[Link], descri
         if j.child_link in parent_of:
             raise HandError(f"link {j.child_link!r} is the child of two joints "
                             f"({parent_of[j.child_link]!r} and {j.name!r})")
+        if not (math.isfinite(j.lower) and math.isfinite(j.upper)):
+            raise HandError(f"joint {j.name!r} has a non-finite limit [{j.lower}, {j.upper}] rad")
         if not j.lower < j.upper:
             raise HandError(f"joint {j.name!r} has lower limit {j.lower} not below upper limit {j.upper}")
+        if not (-JOINT_LIMIT_RAD < j.lower and j.upper < JOINT_LIMIT_RAD):
+            raise HandError(f"joint {j.name!r} limits [{j.lower}, {j.upper}] rad leave the motor's one turn "
+                            f"around its calibrated zero (-pi, +pi); a LEAP joint must stay inside it")
+        if not all(math.isfinite(v) for v in (*j.origin_xyz, *j.origin_rpy, *j.axis)):
+            raise HandError(f"joint {j.name!r} has a non-finite origin or axis "
+                            f"(xyz {list(j.origin_xyz)}, rpy {list(j.origin_rpy)}, axis {list(j.axis)})")
         if not np.linalg.norm(j.axis) > 1e-9:
             raise HandError(f"joint {j.name!r} has a zero axis")
         finger = base.finger_of_joint(j.name)

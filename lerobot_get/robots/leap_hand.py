@@ -3,7 +3,8 @@
 Angles are the simulator's joint angles in radians (``<joint>.pos``); on the motors, angle = joint
 angle + pi (180 degrees = the flat open hand), 4096 ticks per turn. Every target is checked (finite,
 every joint given) before a byte goes on the bus (a bad one is refused, nothing is sent), clamped to
-``max_relative_target`` from the present angle and to the joint limits. Any error on the bus, Ctrl-C
+``max_relative_target`` from the present angle, to the joint limits, and last to the motor's safe
+tick range (one turn around its calibrated zero, whatever the description says). Any error on the bus, Ctrl-C
 inside a bus transfer, a lost-packet streak, an over-temperature reading or a stalled motor, a
 disconnect, or the process ending while connected: torque off (the hand goes limp) by a broadcast
 packet no reply can block, then the port closed.
@@ -27,6 +28,7 @@ from lerobot.robots.utils import ensure_safe_goal_position
 
 from lerobot_get.conventions import ACTION_SCALE
 from lerobot_get.hands import get_hand
+from lerobot_get.hands.spec import JOINT_LIMIT_RAD
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
 from lerobot_get.session import attach_hand, detach_hand
@@ -43,6 +45,17 @@ OPEN_POSE_TOLERANCE = 0.035  # rad (2 degrees): homing leaves each motor within 
 
 def to_ticks(q: float) -> int:
     return int(round((q + math.pi) * TICKS_PER_RAD))
+
+
+# The one turn around the calibrated zero that every hand's joint limits lie in (hands.spec): a goal
+# outside it would wind the motor (current-based position mode follows multi-turn goals), so every
+# goal is clamped into it whatever the hand's description says.
+SAFE_TICKS = (to_ticks(-JOINT_LIMIT_RAD), to_ticks(JOINT_LIMIT_RAD) - 1)  # (0, 4095)
+
+
+def goal_ticks(q: float) -> int:
+    """Goal_Position for a joint target ``q`` (rad), clamped into :data:`SAFE_TICKS`."""
+    return min(max(to_ticks(q), SAFE_TICKS[0]), SAFE_TICKS[1])
 
 
 def to_rad(ticks: int) -> float:
@@ -183,8 +196,9 @@ class LeapHand(Robot):
                 # From a present angle already past a limit the step could stay outside it (and in
                 # current-based position mode the motor ignores its own position limits).
                 goal = {j: min(max(g, self.lower[j]), self.upper[j]) for j, g in goal.items()}
-            self.bus.sync_write("Goal_Position", {j: to_ticks(goal[j]) for j in self.joints}, normalize=False)
-        return {f"{j}.pos": float(goal[j]) for j in self.joints}
+            ticks = {j: goal_ticks(goal[j]) for j in self.joints}
+            self.bus.sync_write("Goal_Position", ticks, normalize=False)
+        return {f"{j}.pos": float(goal[j]) if to_ticks(goal[j]) == ticks[j] else to_rad(ticks[j]) for j in self.joints}
 
     def disconnect(self) -> None:
         if self.bus is None:

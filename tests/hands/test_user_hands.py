@@ -80,6 +80,15 @@ FULL = urdf_text(get_hand("142"))
         ("a.urdf", FULL.replace('<parent link="pip"/>', '<parent link="dip"/>', 1), "cycle"),
         ("a.urdf", FULL.replace('<parent link="palm_lower"/>', '<parent link="pip"/>', 1), "not connected"),
         ("a.urdf", FULL[: len(FULL) // 2], "not a readable URDF"),
+        # limits the motor would follow many turns past its stops (current-based position mode)
+        ("a.urdf", FULL.replace('lower="-0.506"', 'lower="-inf"'), "joint '2' has a non-finite limit [-inf, 1.885]"),
+        ("a.urdf", FULL.replace('upper="1.885"', 'upper="nan"'), "joint '2' has a non-finite limit"),
+        ("a.urdf", FULL.replace('upper="1.885"', 'upper="1e9"'), "joint '2' limits [-0.506, 1000000000.0] rad leave"),
+        ("a.urdf", FULL.replace('lower="-0.506" upper="1.885"', 'lower="-7" upper="7"'),
+         "joint '2' limits [-7.0, 7.0] rad leave the motor's one turn around its calibrated zero"),
+        ("a.urdf", FULL.replace('upper="1.885"', 'upper="3.1416"'), "joint '2' limits [-0.506, 3.1416] rad leave"),
+        ("a.urdf", FULL.replace('<origin xyz="0.014999999999999968', '<origin xyz="nan', 1),
+         "joint '2' has a non-finite origin or axis"),
     ],
 )
 def test_bad_descriptions(tmp_path, user_home, capsys, filename, text, message):

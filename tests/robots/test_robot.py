@@ -15,6 +15,7 @@ from dynamixel_emulator import DynamixelEmulator
 
 from lerobot_get.conventions import slot_index
 from lerobot_get.hands import HandError, get_hand
+from lerobot_get.hands.urdf import urdf_text
 from lerobot_get.policies.get import make_get_pre_post_processors
 from lerobot_get.policies.get.bench import policy_config
 from lerobot_get.robots import LeapHand, LeapHandConfig
@@ -341,3 +342,88 @@ def test_a_process_that_ends_while_connected_leaves_the_hand_limp(tmp_path):
                                 capture_output=True, text=True, timeout=300, check=False)
         assert result.returncode == 1 and "never calling disconnect" in result.stderr
         assert {m.table[64] for m in emu.motors.values()} == {0}
+
+
+def _goal_writes(received) -> list[int]:
+    """Every Goal_Position (address 116) value the motors were sent, by write or sync write."""
+    goals = []
+    for _, instruction, params in received:
+        address = int.from_bytes(params[:2], "little")
+        if instruction == 0x83 and address == 116:
+            length = int.from_bytes(params[2:4], "little")
+            goals += [struct.unpack_from("<i", params, k + 1)[0] for k in range(4, len(params), length + 1)]
+        elif instruction == 0x03 and address == 116:
+            goals.append(struct.unpack_from("<i", params, 2)[0])
+    return goals
+
+
+WORST_TARGETS = [-100.0, 1e9, -1e9, 3.14, -3.14, 7.0, -7.0, 0.0, 1e-300, -math.pi, math.pi]
+
+
+@pytest.mark.parametrize("max_relative_target", [None, 0.25])
+def test_no_goal_ever_leaves_the_safe_tick_range(tmp_path, no_prompt, user_home, max_relative_target):
+    """The widest hand `hand add` accepts (limits just inside one turn) under the worst target sequence."""
+    from lerobot_get.hands.user import add_user_hand
+    from lerobot_get.robots.leap_hand import SAFE_TICKS
+
+    widest = urdf_text(get_hand("001"))
+    for lower, upper in {(f'lower="{j.lower}"', f'upper="{j.upper}"') for j in get_hand("001").joints}:
+        widest = widest.replace(lower, 'lower="-3.1415"').replace(upper, 'upper="3.1415"')
+    path = tmp_path / "widest.urdf"
+    path.write_text(widest)
+    hand, _ = add_user_hand(path)
+    assert set(hand.lower) == {-3.1415} and set(hand.upper) == {3.1415}
+    with DynamixelEmulator(_ids("001")) as emu:
+        robot = _robot(emu, tmp_path, hand="widest", max_relative_target=max_relative_target)
+        robot.connect()
+        for step in range(40):
+            value = WORST_TARGETS[step % len(WORST_TARGETS)]
+            if step % 7 == 3:  # a motor pushed (or wound) many turns away by hand between steps
+                struct.pack_into("<i", emu.motors[2].table, 132, -63142 if step % 2 else 70000)
+            robot.send_action({f"{j}.pos": value * (-1) ** int(j) for j in hand.joint_names})
+        robot.disconnect()
+        goals = _goal_writes(emu.received)
+    assert len(goals) == 40 * 16
+    assert SAFE_TICKS == (0, 4095) and all(SAFE_TICKS[0] <= g <= SAFE_TICKS[1] for g in goals), \
+        (min(goals), max(goals))
+
+
+def test_a_description_past_one_turn_is_still_clamped_on_the_bus(tmp_path, no_prompt, monkeypatch):
+    """Defence in depth: a Hand that skipped validation (limits -inf, 1e9) still never gets a goal outside one turn."""
+    import dataclasses
+
+    from lerobot_get.robots.leap_hand import SAFE_TICKS
+
+    base = get_hand("139")
+    unchecked = dataclasses.replace(base, joints=tuple(dataclasses.replace(j, lower=-math.inf, upper=1e9)
+                                                       for j in base.joints))
+    monkeypatch.setattr("lerobot_get.robots.leap_hand.get_hand", lambda _: unchecked)
+    with DynamixelEmulator(_ids("139")) as emu:
+        robot = _robot(emu, tmp_path, max_relative_target=None)
+        robot.connect()
+        sent = robot.send_action({f"{j}.pos": -100.0 for j in base.joint_names})
+        assert sent["2.pos"] == pytest.approx(-math.pi)
+        robot.send_action({f"{j}.pos": 1e9 for j in base.joint_names})
+        robot.disconnect()
+        goals = _goal_writes(emu.received)
+    assert goals and min(goals) == SAFE_TICKS[0] and max(goals) == SAFE_TICKS[1]
+
+
+def test_twin_and_real_hand_use_the_same_limits(tmp_path, user_home):
+    """The MuJoCo twin's joint and actuator ranges are the limits the real hand clamps to."""
+    import mujoco
+
+    from lerobot_get.hands.mjcf import build_spec
+    from lerobot_get.hands.user import add_user_hand
+
+    path = tmp_path / "narrow.urdf"
+    path.write_text(urdf_text(get_hand("001")).replace('lower="-0.506"', 'lower="-3.0"', 1))
+    hand, _ = add_user_hand(path)
+    robot = LeapHand(LeapHandConfig(port="/dev/null", hand="narrow", calibration_dir=tmp_path, id="t"))
+    model = build_spec(hand).compile()
+    for j in hand.joint_names:
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+        aid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, j)
+        assert tuple(model.jnt_range[jid]) == pytest.approx((robot.lower[j], robot.upper[j]))
+        assert tuple(model.actuator_ctrlrange[aid]) == pytest.approx((robot.lower[j], robot.upper[j]))
+    assert robot.lower["2"] == -3.0
