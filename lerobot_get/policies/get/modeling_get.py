@@ -6,8 +6,6 @@ distance to its attention logits. ``GETModel`` is tensors in, tensors out; ``GET
 LeRobot: it tokenises the demo schema, keeps each env's history, computes the losses.
 """
 
-from __future__ import annotations
-
 import copy
 import logging
 from pathlib import Path
