@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from lerobot.robots.config import RobotConfig
 
+from lerobot_get.conventions import FPS
 from lerobot_get.robots.motors import LEAP_BAUDRATE
 
 
@@ -29,6 +30,9 @@ class LeapHandConfig(RobotConfig):
     read_velocity: bool = False              # also observe <joint>.vel (rad/s): one more sync read per step
     read_current: bool = False               # also observe <joint>.current (mA, real hand only): one more sync read
     physics: str = "fast"                    # sim backend
+    # The loop's rate (--fps / --dataset.fps) must be this; GET and its demos assume 20 Hz. Set it to run at
+    # another rate on purpose (lerobot_get.robots.control_rate measures the loop).
+    control_rate_hz: float = FPS
 
     def __post_init__(self):
         super().__post_init__()
@@ -45,3 +49,5 @@ class LeapHandConfig(RobotConfig):
             raise ValueError("robot.read_current needs the real hand: the twin has no motor currents")
         if self.max_relative_target is not None and self.max_relative_target <= 0:
             raise ValueError(f"robot.max_relative_target must be > 0 rad, got {self.max_relative_target}")
+        if self.control_rate_hz <= 0:
+            raise ValueError(f"robot.control_rate_hz must be > 0 Hz, got {self.control_rate_hz}")

@@ -30,6 +30,7 @@ from lerobot_get.conventions import ACTION_SCALE
 from lerobot_get.hands import get_hand
 from lerobot_get.hands.spec import JOINT_LIMIT_RAD
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
+from lerobot_get.robots.control_rate import ControlRateGuard
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
 from lerobot_get.session import attach_hand, detach_hand
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
@@ -84,6 +85,7 @@ class LeapHand(Robot):
         self.unexpected_motors: list[int] = []
         self._steps = 0
         self._high_current: dict[str, int] = {}
+        self.control_rate = ControlRateGuard(config.control_rate_hz, "--robot.control_rate_hz")
 
     # --- LeRobot's interface ----------------------------------------------------------------
     @property
@@ -164,6 +166,7 @@ class LeapHand(Robot):
 
     def get_observation(self) -> dict[str, float]:
         cfg = self.config
+        self.control_rate.tick()  # the loop calls this once a frame
         if self.bus is None:
             obs = {f"{j}.pos": float(q) for j, q in zip(self.joints, self.twin.q[0], strict=True)}
             if cfg.read_velocity:
