@@ -15,6 +15,8 @@ import contextlib
 import copy
 import json
 import os
+import pickle
+import re
 import signal
 import subprocess
 import sys
@@ -202,6 +204,30 @@ def _stop_requests():
             signal.signal(signum, handler)
 
 
+def load_checkpoint(path: Path) -> dict:
+    """A ``checkpoint.pt`` read with ``torch.load(weights_only=True)``: tensors, numbers, strings and plain
+    containers only. rsl-rl's own ``runner.load`` unpickles with ``weights_only=False``, where a crafted
+    file runs code; this reader refuses anything but data, in one line, before any of it is used.
+
+    Args:
+        path: the run's ``checkpoint.pt`` (rsl-rl's save: state dicts, ``iter``, ``infos``).
+    """
+    try:
+        loaded = torch.load(path, weights_only=True, map_location="cpu")
+    except pickle.UnpicklingError as e:  # weights_only's refusal: the file names a Python object to build
+        named = re.search(r"GLOBAL (\S+)", str(e))
+        what = f"the Python object {named.group(1)}" if named else "a Python object"
+        raise ExpertError(f"{path} is not a plain checkpoint: it asks to build {what} (only tensors, numbers and "
+                          "plain containers are read); refused, nothing was loaded") from None
+    except (RuntimeError, OSError, EOFError, ValueError) as e:
+        raise ExpertError(f"{path} cannot be read (truncated, or not an expert checkpoint): "
+                          f"{(str(e).splitlines() or [type(e).__name__])[0] or type(e).__name__}") from None
+    if not isinstance(loaded, dict) or not {"actor_state_dict", "critic_state_dict", "optimizer_state_dict",
+                                            "iter", "infos"} <= set(loaded):
+        raise ExpertError(f"{path} is not an expert checkpoint (no rsl-rl state dicts in it)")
+    return loaded
+
+
 class _HookedRunner(OnPolicyRunner):
     """rsl-rl's runner, its periodic ``save()`` (every iteration here) calling our between-iteration work
     (``ExpertTraining.on_iteration``); ``write_checkpoint`` is rsl-rl's own save."""
@@ -213,6 +239,16 @@ class _HookedRunner(OnPolicyRunner):
 
     def write_checkpoint(self, path: str, infos: dict) -> None:
         super().save(path, infos)
+
+    def load_safely(self, path: Path, load_cfg: dict | None = None) -> dict:
+        """rsl-rl's ``load`` fed a checkpoint read by :func:`load_checkpoint` (never unpickled by rsl-rl)."""
+        loaded = load_checkpoint(path)
+        try:
+            if self.alg.load(loaded, load_cfg, strict=True):
+                self.current_learning_iteration = loaded["iter"]
+        except (RuntimeError, ValueError, KeyError) as e:  # another network's shapes, a partial state dict
+            raise ExpertError(f"{path} does not fit this run's networks: {str(e).splitlines()[0]}") from None
+        return loaded["infos"]
 
 
 class ExpertTraining:
@@ -288,10 +324,9 @@ class ExpertTraining:
         checkpoint = Path(policy).with_name("checkpoint.pt")
         if self.warm_source.id == self.hand.id and checkpoint.exists():
             try:
-                with contextlib.redirect_stdout(self.log):
-                    self.runner.load(str(checkpoint), load_cfg={"actor": True, "critic": True, "optimizer": True})
-            except (RuntimeError, ValueError, KeyError) as e:
-                raise ExpertError(f"warm start {checkpoint} cannot be continued: {str(e).splitlines()[0]}") from None
+                self.runner.load_safely(checkpoint, load_cfg={"actor": True, "critic": True, "optimizer": True})
+            except ExpertError as e:
+                raise ExpertError(f"warm start cannot be continued: {e}") from None
         else:
             warm_start_actor(self.runner.alg.get_policy(), Path(policy), self.warm_source, self.hand,
                              self.task_config.history)
@@ -304,8 +339,8 @@ class ExpertTraining:
 
     def load(self) -> None:
         """Continue the run in ``checkpoint.pt``: weights, optimiser, counters, curve and random states."""
-        with contextlib.redirect_stdout(self.log):
-            saved = self.runner.load(str(self.checkpoint)) or {}
+        saved = self.runner.load_safely(self.checkpoint)
+        saved = saved if isinstance(saved, dict) else {}
         if saved.get("identity") != self.identity:
             raise ExpertError(f"{self.out} holds a run of {saved.get('identity')}, not of {self.identity}: "
                               "resume it with the same hand, seed and settings, or choose another --out")

@@ -327,3 +327,47 @@ def test_expert_cli_checks_the_run_flags_and_the_config_one_line_each(capsys):
         assert err.startswith("lerobot-get: error: ") and message in err and len(err.splitlines()) == 1
     assert main(["expert", "farm", "--hands", "139", "--threads", "0"]) == 2
     assert "--threads >= 1, got threads 0" in capsys.readouterr().err
+
+
+class _Payload:
+    """What a crafted checkpoint smuggles in: unpickling it calls open(marker, "w"), creating a file."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return open, (self.marker, "w")
+
+
+def test_a_crafted_pickle_in_a_run_folder_is_refused_and_runs_nothing(tmp_path, capsys, cached_grasps):
+    cached_grasps("139")
+    run, marker = tmp_path / "run", tmp_path / "pwned"
+    run.mkdir()
+    torch.save({"actor_state_dict": _Payload(marker), "iter": 0, "infos": {}}, run / "checkpoint.pt")
+    (run / "policy.pt").write_bytes(b"")
+    (run / "manifest.json").write_text(json.dumps({"hand": "139"}))
+    flags = ["--envs", "16", "--iterations", "1", "--threads", "1"]
+    for argv in (["--resume", "--out", str(run)],  # resume
+                 ["--warm-start", str(run / "policy.pt"), "--out", str(tmp_path / "warm")]):  # same-hand warm start
+        assert main(["expert", "train", "--hand", "139", *flags, *argv]) == 2
+        err = capsys.readouterr().err
+        assert "is not a plain checkpoint" in err and "_io.open" in err and "refused" in err, err
+        assert len(err.strip().splitlines()) == 1, err
+        assert not marker.exists()  # the payload never ran
+    (run / "checkpoint.pt").write_bytes((run / "checkpoint.pt").read_bytes()[:100])  # truncated
+    assert main(["expert", "train", "--hand", "139", *flags, "--resume", "--out", str(run)]) == 2
+    err = capsys.readouterr().err
+    assert "cannot be read (truncated, or not an expert checkpoint)" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_crafted_pickle_as_policy_pt_is_refused_and_runs_nothing(tmp_path):
+    """policy.pt is TorchScript, read by TorchScript's own loader: a pickle there is refused, never unpickled."""
+    from lerobot_get.experts.warm_start import warm_start_actor
+
+    marker, policy = tmp_path / "pwned", tmp_path / "policy.pt"
+    torch.save({"weights": _Payload(marker)}, policy)
+    with pytest.raises(ExpertError, match="cannot be loaded"):
+        ExpertPolicy.load(policy, 1)
+    with pytest.raises(ExpertError, match="cannot be loaded"):
+        warm_start_actor(torch.nn.Linear(1, 1), policy, get_hand("139"), get_hand("139"), 3)
+    assert not marker.exists()
