@@ -19,6 +19,7 @@ import numpy as np
 import torch
 from lerobot.configs import PipelineFeatureType, PolicyFeature
 from lerobot.processor import (
+    NormalizerProcessorStep,
     ObservationProcessorStep,
     PolicyActionProcessorStep,
     ProcessorStepRegistry,
@@ -26,11 +27,15 @@ from lerobot.processor import (
     make_policy_processor_pipelines,
 )
 
-from lerobot_get.conventions import slot_index, to_slots
+from lerobot_get.conventions import OBSERVATION_FEATURES, slot_index, to_slots
 from lerobot_get.hands import HandError, hand_code
 from lerobot_get.hands.spec import Hand
 from lerobot_get.policies.get.configuration_get import GETConfig
 from lerobot_get.session import current_session
+
+# A code and a mask, not measurements: LeRobot types every observation.* vector as STATE, and a MEAN_STD
+# mapping would turn hand 139's code into a z-score the policy can no longer look the hand up by.
+NOT_NORMALISED = ("observation.hand_index", "observation.joint_mask")
 
 
 def schema_frame(hand: Hand, q: np.ndarray, target: np.ndarray, phase: np.ndarray) -> dict[str, torch.Tensor]:
@@ -41,6 +46,22 @@ def schema_frame(hand: Hand, q: np.ndarray, target: np.ndarray, phase: np.ndarra
             "observation.phase": torch.from_numpy(np.asarray(phase, dtype=np.float32)),
             "observation.joint_mask": torch.from_numpy(to_slots(np.ones((b, len(slots))), slots)),
             "observation.hand_index": torch.full((b, 1), float(hand_code(hand.id)))}
+
+
+@ProcessorStepRegistry.register("get_add_batch_dim")
+@dataclass
+class AddBatchDimensionStep(ObservationProcessorStep):
+    """An unbatched frame of the demo schema gets its batch dimension: a value of exactly the feature's shape,
+    (values,), becomes (1, values), for every schema key (LeRobot's own batching step covers
+    ``observation.state`` and images only). A batch of hand codes without their trailing dimension, (B,),
+    stays as it is."""
+
+    def observation(self, observation: dict) -> dict:
+        return {k: v.unsqueeze(0) if isinstance(v, torch.Tensor) and tuple(v.shape) == OBSERVATION_FEATURES.get(k)
+                else v for k, v in observation.items()}
+
+    def transform_features(self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]):
+        return features
 
 
 @ProcessorStepRegistry.register("get_robot_observation")
@@ -86,8 +107,13 @@ class RobotActionStep(PolicyActionProcessorStep):
 
 
 def make_get_pre_post_processors(config: GETConfig, dataset_stats: dict | None = None):
+    """LeRobot's policy pipelines for GET; the normaliser leaves :data:`NOT_NORMALISED` untouched."""
     s = make_default_policy_processor_steps(config, dataset_stats, normalizer_device=config.device)
+    features = {k: f for k, f in {**config.input_features, **config.output_features}.items() if k not in NOT_NORMALISED}
+    normalize = NormalizerProcessorStep(features=features, norm_map=config.normalization_mapping, stats=dataset_stats,
+                                        device=config.device)
     return make_policy_processor_pipelines(
-        input_steps=[s.rename_observations, s.add_batch_dim, RobotObservationStep(), s.to_device, s.normalize],
+        input_steps=[s.rename_observations, s.add_batch_dim, AddBatchDimensionStep(), RobotObservationStep(),
+                     s.to_device, normalize],
         output_steps=[s.unnormalize, s.to_cpu, RobotActionStep()],
     )
