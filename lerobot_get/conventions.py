@@ -4,13 +4,14 @@ One small module of constants and the few functions that define them (after MuJo
 ``leap_hand_constants.py``), so no stage reaches into another for them: 16 fixed slots, one per LEAP
 motor id ("0".."15"), whatever the hand; the 20 Hz control step; how a delta action moves the PD
 target; the gait clock; the task's description; the demo schema's feature keys and shapes.
-Depends only on ``lerobot_get.hands`` and numpy.
+Depends only on ``lerobot_get.hands``, ``lerobot_get.errors`` and numpy.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from lerobot_get.errors import ActionError
 from lerobot_get.hands.spec import MOTOR_IDS, Hand
 
 SLOTS = len(MOTOR_IDS)  # one per LEAP motor id, in MOTOR_IDS order
@@ -62,10 +63,26 @@ def next_target(target: np.ndarray, action: np.ndarray, lower: np.ndarray, upper
     """The PD target after one delta action: ``clip(target + a / 24, limits)``, ``a`` clipped to [-1, 1].
 
     The one place a policy's delta action becomes an absolute joint target: the simulator steps
-    with it and the GET processor uses it for a real (or twin) LEAP hand.
+    with it and the GET processor uses it for a real (or twin) LEAP hand. A NaN or inf in the action
+    is an error, never a zero: a zeroed NaN would score as a still hand and hold the real one in place
+    while its policy is broken.
+
+    Args:
+        target: (..., joints) current PD targets, rad.
+        action: (..., joints) delta actions, unitless (1 = 1/24 rad); must be finite.
+        lower, upper: (joints,) joint limits, rad.
+
+    Raises:
+        ActionError: ``action`` holds a NaN or inf.
     """
-    action = np.clip(np.nan_to_num(action, nan=0.0), -1.0, 1.0)
-    return np.clip(target + action * ACTION_SCALE, lower, upper)
+    action = np.asarray(action)
+    finite = np.isfinite(action)
+    if not finite.all():
+        bad = np.argwhere(~finite)
+        raise ActionError(f"the policy's action is not finite ({len(bad)} of {action.size} values NaN or inf, "
+                          f"first {action[tuple(bad[0])]} at index {tuple(int(i) for i in bad[0])}): "
+                          "no target was made from it")
+    return np.clip(target + np.clip(action, -1.0, 1.0) * ACTION_SCALE, lower, upper)
 
 
 def gait_phase(steps: np.ndarray, period: float) -> np.ndarray:

@@ -28,3 +28,7 @@ class DemoError(LerobotGetError):
 
 class RobotError(LerobotGetError):
     """A robot (the LEAP hand on its serial port) that cannot be reached or used."""
+
+
+class ActionError(LerobotGetError):
+    """A policy's action that cannot become a target (NaN or inf): the policy is broken, nothing is sent."""

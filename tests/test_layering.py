@@ -97,7 +97,7 @@ def test_conventions_and_session_need_only_numpy_and_hands(module):
         elif isinstance(node, ast.ImportFrom) and not node.level:
             third_party.add(node.module.split(".")[0])
     assert third_party <= {"__future__", "numpy", "lerobot_get"}, third_party
-    assert {_stage(m) for m in IMPORTS[module]} <= {"hands", "conventions"}
+    assert {_stage(m) for m in IMPORTS[module]} <= {"errors", "hands", "conventions"}  # errors: below every stage
 
 
 def test_importing_them_loads_no_simulator_torch_or_lerobot():

@@ -427,3 +427,23 @@ def test_twin_and_real_hand_use_the_same_limits(tmp_path, user_home):
         assert tuple(model.jnt_range[jid]) == pytest.approx((robot.lower[j], robot.upper[j]))
         assert tuple(model.actuator_ctrlrange[aid]) == pytest.approx((robot.lower[j], robot.upper[j]))
     assert robot.lower["2"] == -3.0
+
+
+def test_a_nan_action_never_reaches_the_robot_as_a_hold(tmp_path, no_prompt):
+    """GET's postprocessor refuses a NaN delta action (it used to zero it: the hand held still, no guard fired)."""
+    from lerobot_get.errors import ActionError
+
+    hand = get_hand("139")
+    pre, post = make_get_pre_post_processors(policy_config("small"))
+    with DynamixelEmulator(_ids("139")) as emu:
+        robot = _robot(emu, tmp_path)
+        robot.connect()  # attaches the hand for the processors
+        obs = robot.get_observation()
+        pre({"observation.state": torch.tensor([[obs[f"{j}.pos"] for j in hand.joint_names]])})
+        before = len(emu.received)
+        delta = torch.zeros(1, 16)
+        delta[0, 3] = float("nan")
+        with pytest.raises(ActionError, match=r"not finite \(1 of 11 values NaN or inf, first nan at index \(3,\)\)"):
+            post(delta)
+        assert len(emu.received) == before  # nothing went on the bus
+        robot.disconnect()

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from lerobot_get.conventions import ACTION_SCALE, CONTROL_DT
+from lerobot_get.errors import ActionError
 from lerobot_get.hands import get_hand
 from lerobot_get.hands.base import base_hand
 from lerobot_get.sim.grasps import (
@@ -72,11 +73,17 @@ def test_action_moves_targets_by_a_24th_and_clips(task):
     action = np.zeros((6, task.dof))
     action[:, 0] = 1.0
     action[:, 1] = -7.0  # clipped to -1
-    action[:, 2] = np.nan  # treated as no change
     task.step(action)
     np.testing.assert_allclose(task.target[:, 0], np.minimum(start[:, 0] + ACTION_SCALE, task.upper[0]))
     np.testing.assert_allclose(task.target[:, 1], np.maximum(start[:, 1] - ACTION_SCALE, task.lower[1]))
     np.testing.assert_allclose(task.target[:, 2], start[:, 2])
+    moved = task.target.copy()
+    for bad in (np.nan, np.inf, -np.inf):  # a broken policy is an error, never a still hand
+        action[4, 2] = bad
+        message = rf"not finite \(1 of 66 values NaN or inf, first {bad} at index \(4, 2\)\)"
+        with pytest.raises(ActionError, match=message):
+            task.step(action)
+        np.testing.assert_array_equal(task.target, moved)  # no target was made from it
     for _ in range(80):
         task.step(np.ones((6, task.dof)))
     np.testing.assert_array_equal(task.target.max(axis=0) <= task.upper, True)
