@@ -25,7 +25,7 @@ import pyarrow.parquet as pq
 from lerobot_get.datasets.schema import schema_problems
 from lerobot_get.errors import DemoError
 from lerobot_get.files import write_atomic
-from lerobot_get.hands import Hand, HandError, hand_code
+from lerobot_get.hands import Hand, HandError, hand_code, hand_codes
 from lerobot_get.hands.urdf import urdf_text
 
 EMBODIMENTS_FILE = "meta/embodiments.json"
@@ -43,6 +43,7 @@ class DemoEmbodiments:
     def of_episodes(cls, hands: list[Hand]) -> DemoEmbodiments:
         """From the hand of each episode, in episode order."""
         by_id = {h.id: h for h in hands}
+        _unique_codes(by_id, "the hands collected")
         return cls(by_id, {i: urdf_text(h) for i, h in by_id.items()}, [h.id for h in hands])
 
     def hand(self, episode_index: int) -> Hand:
@@ -50,7 +51,7 @@ class DemoEmbodiments:
 
     def codes(self) -> dict[int, str]:
         """hand code (``observation.hand_index``) -> hand id."""
-        return {hand_code(i): i for i in self.hands}
+        return _unique_codes(self.hands, "this dataset")
 
     def to_json(self) -> dict:
         return {"format": FORMAT,
@@ -62,8 +63,17 @@ class DemoEmbodiments:
         for i, hand in other.hands.items():
             if i in self.hands and self.hands[i].to_dict() != hand.to_dict():
                 raise DemoError(f"hand {i!r} is described differently in the datasets being combined")
+        _unique_codes({**self.hands, **other.hands}, "the datasets being combined")
         return DemoEmbodiments({**self.hands, **other.hands}, {**self.urdf, **other.urdf},
                                self.episodes + other.episodes)
+
+
+def _unique_codes(hands, where: str) -> dict[int, str]:
+    """hand code -> hand id of ``hands``, or a DemoError naming two that share a code in ``where``."""
+    try:
+        return hand_codes(hands)
+    except HandError as e:
+        raise DemoError(f"{where}: {e}") from None
 
 
 def write_embodiments(root: str | Path, embodiments: DemoEmbodiments) -> Path:
@@ -92,6 +102,10 @@ def read_embodiments(root: str | Path) -> DemoEmbodiments:
             urdf[hand_id] = str(entry["urdf"])
         except (HandError, KeyError, TypeError) as e:
             raise DemoError(f"{path}: hand {hand_id!r} cannot be rebuilt: {e}") from None
+        if entry.get("code") != hand_code(hand_id):  # its frames carry hand_code(id): another number names another hand
+            raise DemoError(f"{path}: hand {hand_id!r} is listed with code {entry.get('code')!r}, but its frames "
+                            f"travel as {hand_code(hand_id)}")
+    _unique_codes(hands, str(path))
     for index, hand_id in enumerate(data["episodes"]):
         if hand_id not in hands:
             raise DemoError(f"{path}: episode {index} names hand {hand_id!r}, which the file does not describe")

@@ -33,3 +33,20 @@ def hand_code(hand_id: str) -> int:
     if hand_id.isdigit():
         return int(hand_id)
     return USER_CODE_BASE + zlib.crc32(hand_id.encode()) % 1_000_000
+
+
+def hand_codes(hand_ids) -> dict[int, str]:
+    """``{hand_code(id): id}`` for these hand ids, or a HandError naming two that share a code.
+
+    A user hand's code is a hash of its name, so two names can collide (``h310`` and ``h1427`` both
+    travel as 782159): a dataset or a policy's hand bank holding both could not tell their frames
+    apart, so every place that maps codes back to hands goes through here.
+    """
+    codes: dict[int, str] = {}
+    for hand_id in hand_ids:
+        code = hand_code(str(hand_id))
+        if code in codes and codes[code] != hand_id:
+            raise HandError(f"hands {codes[code]!r} and {hand_id!r} share hand code {code} "
+                            "(observation.hand_index): rename one (`lerobot-get hand add --name`)")
+        codes[code] = str(hand_id)
+    return codes

@@ -20,6 +20,7 @@ from lerobot_get.errors import HandError
 from lerobot_get.files import umask
 from lerobot_get.hands.assembly import assemble, finger_chain
 from lerobot_get.hands.base import LONG, MOTOR_IDS, base_hand
+from lerobot_get.hands.registry import hand_code
 from lerobot_get.hands.spec import NAME_RE, Hand, Joint, Link, hand_from_parts
 from lerobot_get.paths import user_home
 
@@ -158,6 +159,10 @@ def add_user_hand(path: str | Path, name: str | None = None, force: bool = False
     target = hands_dir() / hand.id
     if target.exists() and not force:
         raise HandError(f"hand {hand.id!r} already exists at {target} (use --force to replace it)")
+    clash = [other for other in user_hand_names() if other != hand.id and hand_code(other) == hand_code(hand.id)]
+    if clash:  # its frames and a dataset's or policy's hand bank could not tell the two apart
+        raise HandError(f"hand name {hand.id!r} travels as hand code {hand_code(hand.id)}, which user hand "
+                        f"{clash[0]!r} already has: choose another name (--name)")
     hands_dir().mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{hand.id}-", dir=hands_dir()))
     try:

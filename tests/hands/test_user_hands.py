@@ -130,3 +130,42 @@ def test_empty_description_falls_back_and_files_are_readable(tmp_path, user_home
     from lerobot_get.files import umask
 
     assert target.stat().st_mode & 0o777 == 0o777 & ~umask()  # not mkdtemp's private 0700
+
+
+def test_two_names_sharing_a_hand_code_are_refused(tmp_path, user_home, capsys):
+    """h310 and h1427 both hash to code 782159: the second is refused, and nothing that maps codes keeps one of two."""
+    import shutil
+
+    from lerobot_get.datasets.embodiments import DemoEmbodiments, read_embodiments, write_embodiments
+    from lerobot_get.errors import DemoError
+    from lerobot_get.hands import hand_code
+    from lerobot_get.policies.get.structure import HandBank
+
+    assert hand_code("h310") == hand_code("h1427") == 782159
+    assert main(["hand", "add", str(write(tmp_path, "a.yaml", "name: h310\nremoved_joints: [3]\n"))]) == 0
+    capsys.readouterr()
+    assert main(["hand", "add", str(write(tmp_path, "b.yaml", "name: h1427\nremoved_joints: [7]\n"))]) == 2
+    err = capsys.readouterr().err
+    assert err == ("lerobot-get: error: hand name 'h1427' travels as hand code 782159, which user hand 'h310' "
+                   "already has: choose another name (--name)\n")
+    assert not (hands_dir() / "h1427").exists()
+    # a hand.json put there by hand (or by an older version) still cannot share a code anywhere downstream
+    shutil.copytree(hands_dir() / "h310", hands_dir() / "h1427")
+    both = [get_hand("h310"), get_hand("h1427")]
+    with pytest.raises(DemoError, match="the hands collected: hands 'h310' and 'h1427' share hand code 782159"):
+        DemoEmbodiments.of_episodes(both)
+    with pytest.raises(HandError, match="hands 'h310' and 'h1427' share hand code 782159"):
+        HandBank({h.id: h.to_dict() for h in both})
+    one = DemoEmbodiments.of_episodes(both[:1])
+    with pytest.raises(DemoError, match="the datasets being combined: hands 'h310' and 'h1427' share"):
+        one + DemoEmbodiments.of_episodes(both[1:])
+    forged = DemoEmbodiments({h.id: h for h in both}, {h.id: "" for h in both}, ["h310", "h1427"])
+    (tmp_path / "ds" / "meta").mkdir(parents=True)
+    write_embodiments(tmp_path / "ds", forged)
+    with pytest.raises(DemoError, match="embodiments.json: hands 'h310' and 'h1427' share hand code 782159"):
+        read_embodiments(tmp_path / "ds")
+    write_embodiments(tmp_path / "ds", one)
+    path = tmp_path / "ds" / "meta" / "embodiments.json"
+    path.write_text(path.read_text().replace('"code": 782159', '"code": 1001'))
+    with pytest.raises(DemoError, match="hand 'h310' is listed with code 1001, but its frames travel as 782159"):
+        read_embodiments(tmp_path / "ds")

@@ -13,7 +13,7 @@ import torch
 from torch import nn
 
 from lerobot_get.conventions import SLOTS, slot_index
-from lerobot_get.hands import Hand, HandError, get_hand, hand_code
+from lerobot_get.hands import Hand, HandError, get_hand, hand_code, hand_codes
 from lerobot_get.hands.family import LAST_ID
 from lerobot_get.hands.graph import embodiment_graph, joint_features
 from lerobot_get.hands.kinematics import rpy_matrix
@@ -71,7 +71,8 @@ class HandBank(nn.Module):
 
     def __init__(self, extra_hands: dict[str, dict] | None = None):
         super().__init__()
-        self.extra_hands = {hand_code(i): (i, spec) for i, spec in (extra_hands or {}).items()}
+        extra_hands = extra_hands or {}
+        self.extra_hands = {code: (i, extra_hands[i]) for code, i in hand_codes(extra_hands).items()}  # no clash
         self.rows: dict[int, int] = {}
         self.tables: dict[str, torch.Tensor] = {}
         self.register_buffer("_device_anchor", torch.zeros(0), persistent=False)
