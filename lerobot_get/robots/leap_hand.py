@@ -86,6 +86,7 @@ class LeapHand(Robot):
         self._steps = 0
         self._high_current: dict[str, int] = {}
         self.control_rate = ControlRateGuard(config.control_rate_hz, "--robot.control_rate_hz")
+        self.cameras: dict = {}  # none yet; lerobot-record sizes its image writers by them
 
     # --- LeRobot's interface ----------------------------------------------------------------
     @property

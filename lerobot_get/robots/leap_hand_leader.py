@@ -1,0 +1,83 @@
+"""``LeapHandLeader``: a LEAP hand with its torque off whose joint angles are the follower's targets.
+
+It reads the same motors through the same bus as :class:`~lerobot_get.robots.leap_hand.LeapHand`
+(:class:`~lerobot_get.robots.motors.LeapMotorsBus`) and reports ``<motor id>.pos`` in radians, the
+follower's action names, so a follower takes the joints it has by motor id. A leader missing a joint the
+follower has is refused by the follower's check of every action (it names the missing joints).
+"""
+
+from __future__ import annotations
+
+from lerobot.teleoperators.teleoperator import Teleoperator
+
+from lerobot_get.hands import get_hand
+from lerobot_get.robots.config_leap_hand_leader import LeapHandLeaderConfig
+from lerobot_get.robots.leap_hand import OPEN_POSE_TOLERANCE, HandSafetyError, to_rad
+from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
+
+
+class LeapHandLeader(Teleoperator):
+    config_class = LeapHandLeaderConfig
+    name = "leap_hand_leader"
+
+    def __init__(self, config: LeapHandLeaderConfig):
+        super().__init__(config)
+        self.config = config
+        self.hand = get_hand(config.hand)
+        self.joints = self.hand.joint_names
+        self.bus = LeapMotorsBus(config.port, hand_motors(self.hand), calibration=self.calibration,
+                                 baudrate=config.baudrate)
+
+    @property
+    def action_features(self) -> dict:
+        return {f"{j}.pos": float for j in self.joints}
+
+    @property
+    def feedback_features(self) -> dict:
+        return {}
+
+    @property
+    def is_connected(self) -> bool:
+        return self.bus.is_connected
+
+    @property
+    def is_calibrated(self) -> bool:
+        return self.bus.is_calibrated
+
+    def connect(self, calibrate: bool = True) -> None:
+        self.bus.connect()  # pings every motor the leader's hand has; a missing one is named
+        self.bus.disable_torque(num_retry=self.config.retries)  # moved by hand, never driven
+        if self.calibration:
+            self.bus.write_calibration(self.calibration)
+        elif calibrate:
+            self.calibrate()
+
+    def calibrate(self) -> None:
+        """Homing, as the follower's: held flat and open (every joint at 0 rad), each motor reads 180 degrees."""
+        input(f"Hold leader hand {self.hand.id} flat and open (every joint at 0 rad), then press Enter...")
+        self.bus.reset_calibration()
+        self.bus.set_half_turn_homings()
+        off = {j: round(q, 3) for j, q in self._present().items() if abs(q) > OPEN_POSE_TOLERANCE}
+        if off:
+            raise HandSafetyError(f"leap_hand_leader {self.hand.id}: after homing these joints do not read the open "
+                                  f"pose (0 rad): {off}; calibration not saved, hold the hand still and run it again")
+        self.calibration = self.bus.read_calibration()
+        self._save_calibration()
+        print(f"calibration saved to {self.calibration_fpath}")
+
+    def configure(self) -> None:
+        self.bus.disable_torque(num_retry=self.config.retries)
+
+    def get_action(self) -> dict[str, float]:
+        """The leader's joint angles (rad), ``<motor id>.pos``."""
+        return {f"{j}.pos": q for j, q in self._present().items()}
+
+    def send_feedback(self, feedback: dict) -> None:
+        pass  # no force feedback: the leader's motors stay limp
+
+    def disconnect(self) -> None:
+        self.bus.disconnect(disable_torque=True)
+
+    def _present(self) -> dict[str, float]:
+        ticks = self.bus.sync_read("Present_Position", normalize=False, num_retry=self.config.retries)
+        return {j: to_rad(ticks[j]) for j in self.joints}
