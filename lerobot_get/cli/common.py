@@ -9,9 +9,18 @@ from lerobot_get.hands import all_ids, get_hand
 
 
 def hand_ids(ids: list[str]) -> list[str]:
+    """Hand ids as given (or ``all``), each once: a hand named twice would be collected, trained or
+    exported twice (``--hands 001 1`` names hand 001 twice)."""
     if ids == ["all"]:
         return all_ids()
-    return [get_hand(i).id for i in ids]
+    seen: dict[str, str] = {}
+    for given in ids:
+        hand_id = get_hand(given).id
+        if hand_id in seen:
+            raise LerobotGetError(f"hand {hand_id} is given twice ({seen[hand_id]!r} and {given!r}); "
+                                  "name each hand once")
+        seen[hand_id] = given
+    return list(seen)
 
 
 @contextlib.contextmanager

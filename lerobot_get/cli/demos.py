@@ -49,7 +49,6 @@ def cmd_demos_collect(args) -> None:
 
 
 def cmd_demos_info(args) -> None:
-    from lerobot_get.conventions import FPS
     from lerobot_get.datasets.embodiments import demo_info, lengths_by_hand
     from lerobot_get.datasets.schema import FEATURES
 
@@ -59,7 +58,8 @@ def cmd_demos_info(args) -> None:
         return
     frames = lengths_by_hand(info)
     total = sum(sum(n) for n in frames.values())
-    print(f"{args.root}: {len(info['episodes'])} episodes, {total} frames ({total / FPS / 3600:.2f} h at {FPS} Hz)")
+    fps = info["fps"]  # what the dataset says it was recorded at
+    print(f"{args.root}: {len(info['episodes'])} episodes, {total} frames ({total / fps / 3600:.2f} h at {fps} Hz)")
     for hand, lengths in frames.items():
         print(f"  hand {hand}: {len(lengths)} episodes, {sum(lengths)} frames")
     print("  features: " + ", ".join(f"{k} {f['shape']}" for k, f in FEATURES.items()))

@@ -117,9 +117,22 @@ def _info(root: Path) -> dict:
     if not path.exists():
         raise DemoError(f"{path} is missing: {root} is not a LeRobot dataset")
     try:
-        return json.loads(path.read_text())
+        info = json.loads(path.read_text())
     except json.JSONDecodeError as e:
         raise DemoError(f"{path} is not valid JSON: {e}") from None
+    if not isinstance(info, dict):
+        raise DemoError(f"{path} must hold a JSON object, got {type(info).__name__}")
+    return info
+
+
+def dataset_fps(root: str | Path) -> int:
+    """The frame rate ``meta/info.json`` says the dataset was recorded at (frames per second)."""
+    root = Path(root)
+    fps = _info(root).get("fps")
+    if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
+        raise DemoError(f"{root / 'meta' / 'info.json'}: fps must be a whole number of frames per second >= 1, "
+                        f"got {fps!r}")
+    return fps
 
 
 def _read_parquet(path: Path, columns: list[str] | None = None) -> pa.Table:
@@ -190,8 +203,8 @@ def summarize(embodiments: DemoEmbodiments, lengths: list[int]) -> dict:
 
 
 def demo_info(root: str | Path) -> dict:
-    """:func:`summarize` of a checked dataset."""
-    return summarize(*check_dataset(root))
+    """:func:`summarize` of a checked dataset, with the ``fps`` its ``meta/info.json`` states."""
+    return summarize(*check_dataset(root)) | {"fps": dataset_fps(root)}
 
 
 def lengths_by_hand(info: dict) -> dict[str, list[int]]:

@@ -9,6 +9,7 @@ from lerobot_get.datasets.embodiments import (
     DemoEmbodiments,
     DemoError,
     check_dataset,
+    dataset_fps,
     lengths_by_hand,
     summarize,
     write_embodiments,
@@ -34,9 +35,20 @@ def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = 
         raise DemoError("nothing to merge: give at least one dataset")
     if out.exists():
         raise DemoError(f"{out} exists; the merged dataset needs a new folder")
-    embodiments = None
+    for k, root in enumerate(roots):
+        for earlier in roots[:k]:
+            if root.exists() and earlier.exists() and root.samefile(earlier):
+                raise DemoError(f"{root} is given twice ({earlier} and {root}): merging a dataset with itself "
+                                "would duplicate every episode")
+        if out.resolve().is_relative_to(root.resolve()):
+            raise DemoError(f"--out {out} is inside the input dataset {root}: the merge would write into what it reads")
+    embodiments, fps = None, {}
     for root in roots:
         part, _ = check_dataset(root)
+        fps[root] = dataset_fps(root)
+        if len(set(fps.values())) > 1:
+            raise DemoError(f"{root} is recorded at {fps[root]} fps, {roots[0]} at {fps[roots[0]]}: "
+                            "datasets of different frame rates cannot be merged")
         try:
             embodiments = part if embodiments is None else embodiments + part
         except DemoError as e:

@@ -311,3 +311,39 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
     assert not np.allclose(step, label, atol=0.05)  # the student's actions moved the hand, the expert's were recorded
     with pytest.raises(DemoError, match="--action-noise in"):
         CollectConfig(action_noise=2.0)
+
+
+def test_no_silent_duplicates(demos, tmp_path, capsys):
+    """A hand named twice, a dataset merged with itself, --out inside an input: refused, one line, nothing written."""
+    root, _ = demos
+    assert main(["demos", "collect", "--hands", "001", "1", "--hours", "0.01", "--out", str(tmp_path / "x")]) == 2
+    assert capsys.readouterr().err == ("lerobot-get: error: hand 001 is given twice ('001' and '1'); "
+                                       "name each hand once\n")
+    assert not (tmp_path / "x").exists() and not (tmp_path / "x.parts").exists()
+    link = tmp_path / "same"
+    link.symlink_to(root)
+    for twice in ([root, root], [root, link]):
+        assert main(["demos", "merge", *map(str, twice), "--out", str(tmp_path / "m")]) == 2
+        err = capsys.readouterr().err
+        assert "is given twice" in err and "would duplicate every episode" in err and len(err.splitlines()) == 1
+    inside = root / "merged"
+    assert main(["demos", "merge", str(root), "--out", str(inside)]) == 2
+    assert f"--out {inside} is inside the input dataset {root}" in capsys.readouterr().err
+    assert not (tmp_path / "m").exists() and not inside.exists()
+
+
+def test_info_says_the_datasets_fps_and_merge_refuses_another(demos, tmp_path, capsys):
+    copy = _copy(demos[0], tmp_path)
+    info_path = copy / "meta" / "info.json"
+    info_path.write_text(json.dumps(json.loads(info_path.read_text()) | {"fps": 30}))
+    assert main(["demos", "info", str(copy)]) == 0
+    assert "h at 30 Hz)" in capsys.readouterr().out
+    assert main(["demos", "info", str(copy), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["fps"] == 30
+    assert main(["demos", "merge", str(demos[0]), str(copy), "--out", str(tmp_path / "m")]) == 2
+    err = capsys.readouterr().err
+    assert err == (f"lerobot-get: error: {copy} is recorded at 30 fps, {demos[0]} at 20: "
+                   "datasets of different frame rates cannot be merged\n")
+    info_path.write_text(json.dumps(json.loads(info_path.read_text()) | {"fps": "20"}))
+    assert main(["demos", "info", str(copy)]) == 2
+    assert "fps must be a whole number of frames per second >= 1, got '20'" in capsys.readouterr().err
