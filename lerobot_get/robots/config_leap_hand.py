@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
+from lerobot.motors.dynamixel.tables import X_SERIES_BAUDRATE_TABLE
 from lerobot.robots.config import RobotConfig
 
 from lerobot_get.conventions import FPS
@@ -40,6 +42,7 @@ class LeapHandConfig(RobotConfig):
             raise ValueError(f"robot.backend must be 'real' or 'sim', got {self.backend!r}")
         if self.backend == "real" and not self.port:
             raise ValueError("robot.port is required for the real hand (e.g. --robot.port=/dev/ttyUSB0)")
+        self._check_motor_ranges()
         if self.health_every < 1:
             raise ValueError(f"robot.health_every must be >= 1 step, got {self.health_every}")
         if self.over_current_ma > self.current_limit_ma:
@@ -47,7 +50,31 @@ class LeapHandConfig(RobotConfig):
                              f"{self.current_limit_ma}: the motors never draw that much, the check could never fire")
         if self.read_current and self.backend == "sim":
             raise ValueError("robot.read_current needs the real hand: the twin has no motor currents")
-        if self.max_relative_target is not None and self.max_relative_target <= 0:
-            raise ValueError(f"robot.max_relative_target must be > 0 rad, got {self.max_relative_target}")
+        if self.max_relative_target is not None and not 0 < self.max_relative_target <= math.pi:
+            raise ValueError(f"robot.max_relative_target must be in (0, pi] rad, got {self.max_relative_target}")
         if self.control_rate_hz <= 0:
             raise ValueError(f"robot.control_rate_hz must be > 0 Hz, got {self.control_rate_hz}")
+
+    def _check_motor_ranges(self) -> None:
+        """Every motor setting inside the XC330-M288-T's datasheet range, refused before any packet is sent."""
+        problems = [f"robot.{name} must be a whole number in [{low}, {high}]{unit}, got {getattr(self, name)!r}"
+                    for name, (low, high, unit) in MOTOR_RANGES.items()
+                    if isinstance(getattr(self, name), bool) or not isinstance(getattr(self, name), int)
+                    or not low <= getattr(self, name) <= high]
+        if not 0 < self.side_gain_scale <= 1:  # a scale above 1 would drive the side joints harder than the rest
+            problems.append(f"robot.side_gain_scale must be in (0, 1], got {self.side_gain_scale}")
+        if self.baudrate not in X_SERIES_BAUDRATE_TABLE:
+            problems.append(f"robot.baudrate must be one the X series speaks ({sorted(X_SERIES_BAUDRATE_TABLE)}), "
+                            f"got {self.baudrate}")
+        if problems:
+            raise ValueError("; ".join(problems))
+
+
+# XC330-M288-T (ROBOTIS e-Manual): Current_Limit 0-1750 mA (0 = limp with torque on), gains 0-16383, the
+# motor's own overheating shutdown at 80 C (a limit above it would never fire first). P >= 1: no P gain is
+# no position control. retries >= 0: a read is tried 1 + retries times.
+MOTOR_RANGES = {
+    "p_gain": (1, 16383, ""), "i_gain": (0, 16383, ""), "d_gain": (0, 16383, ""),
+    "current_limit_ma": (1, 1750, " mA"), "over_current_ma": (1, 1750, " mA"),
+    "temperature_limit_c": (1, 80, " C"), "retries": (0, 10, ""),
+}

@@ -27,6 +27,7 @@ from lerobot.robots.robot import Robot
 from lerobot.robots.utils import ensure_safe_goal_position
 
 from lerobot_get.conventions import ACTION_SCALE
+from lerobot_get.errors import RobotError
 from lerobot_get.hands import get_hand
 from lerobot_get.hands.spec import JOINT_LIMIT_RAD
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
@@ -78,6 +79,8 @@ class LeapHand(Robot):
         self.joints = self.hand.joint_names
         self.lower = dict(zip(self.joints, self.hand.lower, strict=True))
         self.upper = dict(zip(self.joints, self.hand.upper, strict=True))
+        if self.calibration:
+            self._check_calibration()
         self.bus = (LeapMotorsBus(config.port, hand_motors(self.hand), calibration=self.calibration,
                                   baudrate=config.baudrate)
                     if config.backend == "real" else None)
@@ -131,6 +134,33 @@ class LeapHand(Robot):
                 self.calibrate()
             self.configure()
         attach_hand(self.hand)
+
+    def _load_calibration(self, fpath=None) -> None:
+        """LeRobot's loader; a file it cannot parse is a one-line RobotError, not a draccus traceback."""
+        fpath = self.calibration_fpath if fpath is None else fpath
+        try:
+            super()._load_calibration(fpath)
+        except Exception as e:  # draccus's ParsingError / DecodingError, a JSON error, wrong types
+            raise RobotError(f"calibration file {fpath} is unreadable ({type(e).__name__}: "
+                             f"{(str(e).splitlines() or [''])[0]}); delete it and run lerobot-calibrate") from None
+
+    def _check_calibration(self) -> None:
+        """The loaded calibration names exactly this hand's motors, each homed within one turn.
+
+        Half-turn homing (``calibrate``) stores offset = 2047 - the raw reading, so within one turn;
+        another variant's file leaves motors unhomed, and a far offset moves a motor's zero turns away.
+        """
+        path, names = self.calibration_fpath, set(self.calibration)
+        if names != set(self.joints):
+            raise RobotError(f"calibration file {path} is for motors {sorted(names, key=int)}, but hand "
+                             f"{self.hand.id} has {self.joints} (another variant's file?): run lerobot-calibrate "
+                             "for this hand with its own --robot.id")
+        wrong = {j: c.homing_offset for j, c in self.calibration.items()
+                 if c.id != int(j) or c.drive_mode not in (0, 1) or not abs(c.homing_offset) <= SAFE_TICKS[1]}
+        if wrong:
+            raise RobotError(f"calibration file {path}: motor(s) {sorted(wrong, key=int)} have a wrong id, drive mode "
+                             f"or a homing offset past one turn (|offset| > {SAFE_TICKS[1]} ticks): {wrong}; "
+                             "run lerobot-calibrate again")
 
     def calibrate(self) -> None:
         """Homing: with the hand held flat and open (every joint at 0 rad), each motor reads 180 degrees.

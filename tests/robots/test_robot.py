@@ -447,3 +447,44 @@ def test_a_nan_action_never_reaches_the_robot_as_a_hold(tmp_path, no_prompt):
             post(delta)
         assert len(emu.received) == before  # nothing went on the bus
         robot.disconnect()
+
+
+@pytest.mark.parametrize("setting, message", [
+    ({"temperature_limit_c": 1000}, r"robot.temperature_limit_c must be a whole number in \[1, 80\] C, got 1000"),
+    ({"current_limit_ma": 0}, r"robot.current_limit_ma must be a whole number in \[1, 1750\] mA, got 0"),
+    ({"current_limit_ma": 5000}, r"robot.current_limit_ma must be a whole number in \[1, 1750\] mA, got 5000"),
+    ({"retries": -1}, r"robot.retries must be a whole number in \[0, 10\], got -1"),
+    ({"p_gain": 0}, r"robot.p_gain must be a whole number in \[1, 16383\], got 0"),
+    ({"d_gain": 20000}, r"robot.d_gain must be a whole number in \[0, 16383\], got 20000"),
+    ({"side_gain_scale": 3.0}, r"robot.side_gain_scale must be in \(0, 1\], got 3.0"),
+    ({"baudrate": 123}, r"robot.baudrate must be one the X series speaks"),
+    ({"max_relative_target": 10.0}, r"robot.max_relative_target must be in \(0, pi\] rad, got 10.0"),
+])
+def test_robot_settings_outside_the_motors_range_are_refused(setting, message):
+    with pytest.raises(ValueError, match=message):
+        LeapHandConfig(port="/dev/null", hand="139", **setting)
+
+
+def _calibration(ids, offset=0):
+    return {str(i): {"id": i, "drive_mode": 0, "homing_offset": offset, "range_min": 0, "range_max": 4095}
+            for i in ids}
+
+
+@pytest.mark.parametrize("calibration, message", [
+    (_calibration(_ids("001")),
+     r"is for motors \['0', '1', .*'15'\], but hand 139 has .* \(another variant's file\?\)"),
+    (_calibration(_ids("139"), offset=10**9), r"motor\(s\) \['0', '1', .*\] have a wrong id, drive mode or a homing "
+                                              r"offset past one turn \(\|offset\| > 4095 ticks\)"),
+    ("{not json", r"is unreadable \(.*\); delete it and run lerobot-calibrate"),
+    ({"0": {"id": "zero"}}, r"is unreadable"),
+])
+def test_a_calibration_file_for_other_motors_or_offsets_is_refused(tmp_path, calibration, message):
+    from lerobot_get.errors import RobotError
+
+    path = tmp_path / "test.json"
+    path.write_text(calibration if isinstance(calibration, str) else json.dumps(calibration))
+    with pytest.raises(RobotError, match=message) as refused:
+        LeapHand(LeapHandConfig(port="/dev/null", hand="139", id="test", calibration_dir=tmp_path))
+    assert "\n" not in str(refused.value)
+    path.write_text(json.dumps(_calibration(_ids("139"), offset=-1800)))  # a real half-turn homing: accepted
+    assert LeapHand(LeapHandConfig(port="/dev/null", hand="139", id="test", calibration_dir=tmp_path)).calibration
