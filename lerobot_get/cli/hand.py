@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 from lerobot_get.cli.common import hand_ids
@@ -29,8 +30,13 @@ def cmd_list(args) -> None:
     from lerobot_get.hands.family import N_GRAPH_VARIANTS
     from lerobot_get.hands.user import user_hand_names
 
-    ids = split_ids(args.split) if args.split else all_ids() + user_hand_names()
-    rows = [_summary(i) for i in ids]
+    rows = [_summary(i) for i in (split_ids(args.split) if args.split else all_ids())]
+    if not args.split:
+        for name in user_hand_names():
+            try:
+                rows.append(_summary(name))
+            except HandError as e:  # one bad user hand must not hide the others
+                print(f"lerobot-get: warning: skipped user hand {name!r}: {e}", file=sys.stderr)
     if args.json:
         print(json.dumps(rows))
         return

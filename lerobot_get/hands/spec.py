@@ -185,6 +185,11 @@ def _vec(value, n: int, what: str) -> tuple[float, ...]:
     return out
 
 
+MAX_JOINT_OFFSET_M = 0.25
+"""A joint's distance from its parent link's frame, at most (m). The family's longest is 0.073 m; a far
+larger link (a 1 km typo) makes MuJoCo's steps unstable, so it is refused with the description."""
+
+
 def hand_from_parts(hand_id: str, joints: list[Joint], links: list[Link], description: str = "") -> Hand:
     """Check a set of joints and links is a LEAP-derived hand (a tree on the palm, motor-id joints) and build it."""
     base = base_hand()
@@ -226,6 +231,9 @@ def hand_from_parts(hand_id: str, joints: list[Joint], links: list[Link], descri
         if not all(math.isfinite(v) for v in (*j.origin_xyz, *j.origin_rpy, *j.axis)):
             raise HandError(f"joint {j.name!r} has a non-finite origin or axis "
                             f"(xyz {list(j.origin_xyz)}, rpy {list(j.origin_rpy)}, axis {list(j.axis)})")
+        if not np.linalg.norm(j.origin_xyz) <= MAX_JOINT_OFFSET_M:
+            raise HandError(f"joint {j.name!r} sits {np.linalg.norm(j.origin_xyz):.3g} m from its parent link's "
+                            f"frame; a LEAP-derived link is at most {MAX_JOINT_OFFSET_M} m long")
         if not np.linalg.norm(j.axis) > 1e-9:
             raise HandError(f"joint {j.name!r} has a zero axis")
         finger = base.finger_of_joint(j.name)

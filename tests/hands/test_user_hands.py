@@ -89,6 +89,8 @@ FULL = urdf_text(get_hand("142"))
         ("a.urdf", FULL.replace('upper="1.885"', 'upper="3.1416"'), "joint '2' limits [-0.506, 3.1416] rad leave"),
         ("a.urdf", FULL.replace('<origin xyz="0.014999999999999968', '<origin xyz="nan', 1),
          "joint '2' has a non-finite origin or axis"),
+        ("a.urdf", FULL.replace('<origin xyz="0.014999999999999968', '<origin xyz="1000.0', 1),
+         "joint '2' sits 1e+03 m from its parent link's frame; a LEAP-derived link is at most 0.25 m long"),
     ],
 )
 def test_bad_descriptions(tmp_path, user_home, capsys, filename, text, message):
@@ -169,3 +171,17 @@ def test_two_names_sharing_a_hand_code_are_refused(tmp_path, user_home, capsys):
     path.write_text(path.read_text().replace('"code": 782159', '"code": 1001'))
     with pytest.raises(DemoError, match="hand 'h310' is listed with code 1001, but its frames travel as 782159"):
         read_embodiments(tmp_path / "ds")
+
+
+def test_one_unreadable_user_hand_is_skipped_and_named_by_hand_list(tmp_path, user_home, capsys):
+    add_user_hand(write(tmp_path, "good.yaml", "name: good\nremoved_joints: [3]\n"))
+    add_user_hand(write(tmp_path, "bad.yaml", "name: bad\nremoved_joints: [7]\n"))
+    spec = hands_dir() / "bad" / "hand.json"
+    spec.write_text(spec.read_text().replace('"origin_xyz": [', '"origin_xyz": [NaN, ', 1))  # edited by hand
+    assert main(["hand", "list"]) == 0
+    out, err = capsys.readouterr()
+    assert "635 hands: 236 graph variants, 397 link-length variants, 1 user hands" not in out
+    assert "634 hands: 236 graph variants, 397 link-length variants, 1 user hands" in out and "good" in out
+    assert err.startswith("lerobot-get: warning: skipped user hand 'bad': ") and len(err.splitlines()) == 1
+    assert main(["hand", "list", "--json"]) == 0
+    assert [r["id"] for r in json.loads(capsys.readouterr().out)][-1] == "good"
