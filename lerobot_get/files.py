@@ -1,12 +1,15 @@
-"""Writing artifacts safely (a failure never leaves half a file, and files get normal permissions), and
-naming a file by its content."""
+"""Writing artifacts safely (a failure never leaves half a file, and files get normal permissions, and one
+writer at a time), and naming a file by its content."""
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
 import tempfile
 from pathlib import Path
+
+from lerobot_get.errors import LerobotGetError
 
 
 def umask() -> int:
@@ -37,3 +40,28 @@ def write_atomic(path: Path, data: str | bytes) -> None:
 def file_sha256(path: Path) -> str:
     """Hex SHA-256 of a file's bytes: which weights a dataset or a kept score was made with."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+@contextlib.contextmanager
+def writer_lock(out: str | Path):
+    """Hold the lock of output ``out`` (a folder being made or added to) while inside; a second writer is
+    refused at once.
+
+    The lock is ``filelock``'s (an OS lock on the hidden ``.<name>.lock`` beside ``out``): the OS drops it
+    when the holder ends however it ends (SIGKILL too), so no stale lock ever needs deleting by hand.
+    """
+    import filelock
+
+    out = Path(out)
+    path = out.parent / f".{out.name}.lock"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        lock = filelock.FileLock(path, timeout=0)
+        lock.acquire()
+    except filelock.Timeout:
+        raise LerobotGetError(f"{out} is being written by another process (it holds {path}): "
+                              "wait for it to finish, or choose another --out") from None
+    try:
+        yield
+    finally:
+        lock.release()

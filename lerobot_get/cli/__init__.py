@@ -31,8 +31,11 @@ def main(argv: list[str] | None = None) -> int:
     except LerobotGetError as e:  # every stage's error (HandError, ExpertError, DemoError, ...)
         print(f"lerobot-get: error: {e}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt as e:  # an expert training checkpoints before it raises TrainingPaused
-        print(f"lerobot-get: {e or 'interrupted'}", file=sys.stderr)
+    except KeyboardInterrupt as e:  # an expert training checkpoints before it raises TrainingPaused (its message)
+        command = " ".join(str(part) for part in (args.group, getattr(args, "command", None)) if part)
+        resume = getattr(args, "on_interrupt", None)
+        print(f"lerobot-get: interrupted: {str(e) or f'{command} stopped'}"
+              + (f"; {resume(args)}" if resume and not str(e) else ""), file=sys.stderr)
         return 130
     except BrokenPipeError:  # `lerobot-get hand show all --json | head` (before OSError: it is one)
         sys.stderr.close()

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from lerobot_get.cli.common import config_errors, hand_ids
 from lerobot_get.errors import DemoError
+from lerobot_get.files import writer_lock
 from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -36,8 +37,9 @@ def cmd_demos_collect(args) -> None:
             raise DemoError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
         actor_id = file_sha256(weights)
         actor = lambda task: CheckpointPolicy(task, args.student)  # noqa: E731
-    summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
-                      actor_id=actor_id)
+    with writer_lock(args.out):  # a second collection into the same --out would mix its parts with ours
+        summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
+                          actor_id=actor_id)
     if args.json:
         print(json.dumps(summary))
         return
@@ -68,7 +70,8 @@ def cmd_demos_info(args) -> None:
 def cmd_demos_merge(args) -> None:
     from lerobot_get.datasets.merge import merge_demos
 
-    info = merge_demos(args.roots, args.out, args.repo_id)
+    with writer_lock(args.out):
+        info = merge_demos(args.roots, args.out, args.repo_id)
     if args.json:
         print(json.dumps(info))
         return
@@ -102,7 +105,8 @@ def add_parser(sub) -> None:
     p.add_argument("--action-noise", type=float, default=0.0,
                    help="std of noise on the executed action; the clean expert action is recorded (DART)")
     p.add_argument("--json", action="store_true")
-    p.set_defaults(func=cmd_demos_collect)
+    p.set_defaults(func=cmd_demos_collect,
+                   on_interrupt=lambda a: f"run the same command again: it resumes from {a.out}.parts/")
     p = ds.add_parser("info", help="a demo dataset's hands and each episode's hand and length (checks it too)")
     p.add_argument("root")
     p.add_argument("--json", action="store_true")

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from lerobot_get.cli.common import config_errors, hand_ids
 from lerobot_get.errors import ExpertError
+from lerobot_get.files import writer_lock
 from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -47,9 +48,10 @@ def cmd_expert_train(args) -> None:
     elif args.warm_start is not None:
         warm_start = resolve_expert(args.warm_start)
     try:
-        manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
-                                resume=args.resume, config=config, progress=not args.json, warm_start=warm_start,
-                                stop_at=stop_at)
+        with writer_lock(out):  # two trainings in one run folder would overwrite each other's checkpoints
+            manifest = train_expert(hand, out, seed=args.seed, iterations=args.iterations, minutes=args.minutes,
+                                    resume=args.resume, config=config, progress=not args.json, warm_start=warm_start,
+                                    stop_at=stop_at)
     except (FileExistsError, FileNotFoundError) as e:
         raise ExpertError(str(e)) from None
     if args.json:
@@ -132,7 +134,9 @@ def add_parser(sub) -> None:
                    help="begin from a shipped expert's actor, weights mapped by motor id: 'nearest' (by graph), "
                         "expert:ID, or a policy.pt path (one of --hand's own runs, checkpoint.pt beside it, "
                         "goes on whole: actor, std, critic, optimiser)")
-    p.set_defaults(func=cmd_expert_train)
+    p.set_defaults(func=cmd_expert_train, on_interrupt=lambda a: (
+        f"`expert train --resume` with --out {a.out or f'outputs/experts/{a.hand}/seed{a.seed}'} continues from its "
+        "last checkpoint (checkpoint.pt), if it has one"))
 
     p = es.add_parser("farm", parents=[training], help="train many hands x seeds, keep the best seed per hand")
     p.add_argument("--hands", nargs="+", required=True, metavar="ID")

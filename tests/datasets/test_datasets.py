@@ -347,3 +347,38 @@ def test_info_says_the_datasets_fps_and_merge_refuses_another(demos, tmp_path, c
     info_path.write_text(json.dumps(json.loads(info_path.read_text()) | {"fps": "20"}))
     assert main(["demos", "info", str(copy)]) == 2
     assert "fps must be a whole number of frames per second >= 1, got '20'" in capsys.readouterr().err
+
+
+def test_a_second_writer_into_the_same_out_is_refused_at_once(tmp_path, capsys):
+    """Another process holds --out (a collection still running): refused in one line, its work untouched."""
+    out = tmp_path / "shared"
+    script = (f"import sys\nfrom lerobot_get.files import writer_lock\nwith writer_lock({str(out)!r}):\n"
+              "    print('held', flush=True)\n    sys.stdin.read()\n")
+    holder = subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "held"
+        assert main(["demos", "collect", "--hands", "001", "--hours", "0.01", "--out", str(out)]) == 2
+        assert capsys.readouterr().err == (f"lerobot-get: error: {out} is being written by another process (it holds "
+                                           f"{tmp_path / '.shared.lock'}): wait for it to finish, or choose another "
+                                           "--out\n")
+        assert main(["demos", "merge", str(tmp_path / "a"), "--out", str(out)]) == 2
+        assert "is being written by another process" in capsys.readouterr().err
+        assert not out.exists() and not (tmp_path / "shared.parts").exists()
+    finally:
+        holder.stdin.close()
+        holder.wait(timeout=60)
+    assert main(["demos", "merge", str(tmp_path / "a"), "--out", str(out)]) == 2  # free again: on to the next check
+    assert "is being written" not in capsys.readouterr().err
+
+
+def test_ctrl_c_says_what_stopped_and_how_to_resume(tmp_path, capsys, monkeypatch):
+    import lerobot_get.datasets.collect as collect_module
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(collect_module, "collect", interrupted)
+    out = tmp_path / "demos"
+    assert main(["demos", "collect", "--hands", "001", "--hours", "0.01", "--out", str(out)]) == 130
+    assert capsys.readouterr().err == (f"lerobot-get: interrupted: demos collect stopped; run the same command "
+                                       f"again: it resumes from {out}.parts/\n")
