@@ -56,6 +56,27 @@ def cmd_bench_policy(args) -> None:
               f"updt_s {run['updt_s']:.3f} ({run['data_over_updt']:.2f}x), {run['samples_per_s']:.0f} samples/s "
               f"= {run['fraction_of_model_only']:.0%} of model-only")
 
+def cmd_bench_distill(args) -> None:
+    from lerobot_get.eval.bench_distill import bench_distill
+
+    if args.envs < 1 or args.steps <= 3 or args.threads < 1 or args.seconds <= 0:
+        raise LerobotGetError(f"--envs and --threads must be >= 1, --steps > 3 and --seconds > 0, got envs "
+                              f"{args.envs}, steps {args.steps}, threads {args.threads}, seconds {args.seconds}")
+    with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints while loading; stdout is the result alone
+        result = bench_distill(args.policy, args.hands, args.envs, args.steps, args.threads,
+                               train_seconds=args.seconds)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"CPU flags {' '.join(result['cpu_flags'])}; hands {' '.join(result['hands'])}, {result['envs']} envs x "
+          f"{result['steps']} steps each; simulator alone {result['sim_only_steps_per_s']:.0f} control steps/s")
+    for key in ("scoring", "scoring_one_hand_at_a_time", "collection"):
+        print(f"  {key.replace('_', ' ')}: {result[key]['steps_per_s']:.0f} steps/s "
+              f"= {result[key]['ratio_to_sim']:.2f} of the simulator")
+    for preset, rows in result["training"].items():
+        for batch, row in rows.items():
+            print(f"  training {preset} {batch.replace('_', ' ')}: {row['samples_per_s']:.0f} samples/s, "
+                  f"x{row['speedup_vs_reference']:.2f} the reference")
 
 
 def add_parser(sub) -> None:
@@ -78,3 +99,14 @@ def add_parser(sub) -> None:
     p.add_argument("--threads", type=int, help="torch threads (default: torch's)")
     p.add_argument("--dataset", help="a demo dataset for the end-to-end loop (default: a synthetic one, 20k frames)")
     p.set_defaults(func=cmd_bench_policy)
+
+    p = bs.add_parser("distill", parents=[output],
+                      help="scoring, DAgger collection and training rates against the simulator alone")
+    p.add_argument("--policy", default="checkpoints/policies/get", help="a GET pretrained_model folder")
+    p.add_argument("--hands", nargs="+", default=["001", "004", "590", "580"],
+                   help="scored together (default: one hand of each category)")
+    p.add_argument("--envs", type=int, default=32)
+    p.add_argument("--steps", type=int, default=100, help="control steps per hand for sim-only and scoring")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--seconds", type=float, default=10.0, help="measuring time per training configuration")
+    p.set_defaults(func=cmd_bench_distill)

@@ -39,6 +39,8 @@ def _experiment_config(args, **extra):
     given = {k: getattr(args, k) for k in ("dataset", "out", "rows", "seeds", "split_set", "preset", "steps",
                                            "batch_size",
                                            "lr", "envs", "eval_steps", "threads", "hands_per_category")}
+    if args.policy_arg:
+        given["policy_args"] = [f"--policy.{a}" for a in args.policy_arg]
     with config_errors():  # flags left out take the config's defaults: one place for them
         return ExperimentConfig(**{k: v for k, v in given.items() if v is not None}, **extra)
 
@@ -89,6 +91,9 @@ def cmd_experiment_zero_shot(args) -> None:
         name, sep, path = item.partition("=")
         if not sep or not name or not path:
             raise LerobotGetError(f"--policy {item!r}: expected NAME=CHECKPOINT, e.g. GET=checkpoints/policies/get")
+        if name in policies:
+            raise LerobotGetError(f"--policy {name} is given twice ({policies[name]} and {path}): "
+                                  "one checkpoint per name")
         policies[name] = path
     with config_errors():  # ExperimentConfig checks the values
         table = zero_shot(policies, args.out, args.split_set, args.hands_per_category, args.envs, args.eval_steps,
@@ -99,6 +104,24 @@ def cmd_experiment_zero_shot(args) -> None:
     print(table_markdown(table), end="")
     print(f"zero_shot.json (per-hand scores too), zero_shot.md, zero_shot.png in {args.out}")
 
+def cmd_experiment_dagger(args) -> None:
+    from lerobot_get.eval.dagger import DaggerConfig, dagger
+
+    given = {k: getattr(args, k) for k in ("out", "dataset", "student", "split_set", "hands", "experts", "rounds",
+                                           "hours", "collect_envs", "row", "preset", "first_steps",
+                                           "steps", "batch_size", "lr", "seed", "envs", "eval_steps", "report",
+                                           "threads")}
+    given["policy_args"] = [f"--policy.{a}" for a in args.policy_arg] if args.policy_arg else None
+    with config_errors():  # flags left out take the config's defaults: one place for them
+        config = DaggerConfig(**{k: v for k, v in given.items() if v is not None})
+    result = dagger(config, progress=not args.json)
+    if args.json:
+        print(json.dumps(result))
+        return
+    chosen = result["rounds"][result["selected"]]
+    print(f"chosen on validation ({' '.join(result['validation'])}): round {result['selected']}, "
+          f"{chosen['validation']['deg_per_s']:.2f} deg/s; {chosen['checkpoint']}")
+    print(f"dagger.json and dagger.png in {config.out}")
 
 
 def add_parser(sub) -> None:
@@ -127,6 +150,9 @@ def add_parser(sub) -> None:
     runs.add_argument("--eval-steps", type=int, help="evaluation control steps per hand (default 400 = 20 s)")
     runs.add_argument("--threads", type=int, help="(default 2)")
     runs.add_argument("--hands-per-category", type=int, help="score only the first K hands of each category")
+    runs.add_argument("--policy-arg", action="append", metavar="NAME=VALUE",
+                      help="a GET setting for every row (lerobot-train --policy.NAME=VALUE), e.g. "
+                           "embedding_dropout=0.1; repeat for more")
     runs.add_argument("--json", action="store_true")
     p = xs.add_parser("table1", parents=[runs], help="Table 1: rows x seeds trained by lerobot-train, scored on "
                                                     "train, new_graph, new_geo, new_graph_geo hands")
@@ -155,3 +181,32 @@ def add_parser(sub) -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_experiment_zero_shot)
+
+    p = xs.add_parser("dagger", help="a GET student distilled from the train experts, then DAgger rounds; every "
+                                     "round scored, the round chosen on validation hands")
+    start = p.add_mutually_exclusive_group(required=True)
+    start.add_argument("--dataset", help="demos of the train hands to train round 0 on (lerobot-get demos collect)")
+    start.add_argument("--student", help="or a trained pretrained_model folder as round 0")
+    p.add_argument("--out", required=True, help="rounds, checkpoints, dagger.json/png; resumable (rerun to resume)")
+    p.add_argument("--split-set", help="train and validation hands, reported categories (default paper)")
+    p.add_argument("--hands", nargs="+", help="train hands (default: the split set's)")
+    p.add_argument("--experts", help="folder of <hand>/policy.pt that label the frames (default the shipped ones)")
+    p.add_argument("--rounds", type=int, help="DAgger rounds after round 0 (default 3; raise it to go on)")
+    p.add_argument("--hours", type=float, help="per train hand per round, driven by the student (default 0.1)")
+    p.add_argument("--collect-envs", type=int, help="episodes simulated together while collecting (default 18)")
+    p.add_argument("--row", help="round 0's ablation row, e.g. GET, ET, ET+DFS (default GET)")
+    p.add_argument("--policy-arg", action="append", metavar="NAME=VALUE",
+                   help="a GET setting for round 0 (lerobot-train --policy.NAME=VALUE), e.g. embedding_dropout=0.1; "
+                        "repeat for more")
+    p.add_argument("--preset", choices=["small", "paper"])
+    p.add_argument("--first-steps", type=int, help="lerobot-train steps of round 0 (default 4000)")
+    p.add_argument("--steps", type=int, help="lerobot-train steps of each round (default 2500)")
+    p.add_argument("--batch-size", type=int)
+    p.add_argument("--lr", type=float)
+    p.add_argument("--seed", type=int)
+    p.add_argument("--envs", type=int, help="scoring envs per hand (default 32)")
+    p.add_argument("--eval-steps", type=int, help="scoring control steps per hand (default 400)")
+    p.add_argument("--report", nargs="+", help="test categories scored each round, never chosen on (default new_graph)")
+    p.add_argument("--threads", type=int)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_experiment_dagger)

@@ -51,7 +51,8 @@ class CollectConfig:
     action_noise: float = 0.0
 
     def __post_init__(self):
-        if self.hours <= 0 or self.num_envs < 1 or self.seed < 0 or self.threads < 1 or not 0 <= self.action_noise <= 1:
+        hours_ok = math.isfinite(self.hours) and self.hours > 0  # inf would overflow the episode count
+        if not hours_ok or self.num_envs < 1 or self.seed < 0 or self.threads < 1 or not 0 <= self.action_noise <= 1:
             raise DemoError(f"--hours must be > 0, --envs >= 1, --seed >= 0, --threads >= 1, --action-noise in [0, 1]; "
                             f"got hours {self.hours}, envs {self.num_envs}, seed {self.seed}, threads {self.threads}, "
                             f"action noise {self.action_noise}")

@@ -30,7 +30,7 @@ import numpy as np
 from tqdm import tqdm
 
 from lerobot_get.datasets.embodiments import check_dataset
-from lerobot_get.errors import LerobotGetError
+from lerobot_get.errors import ActionError, LerobotGetError
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set, split_set_names
@@ -39,7 +39,7 @@ from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
 
 DEFAULT_ROWS = ("GET", "ET", "ET+DFS")
 EXPERTS_ROW = "RL experts"
-CATEGORY_NAMES = {"train": "Training", "new_graph": "New Graph", "new_geo": "New Geo",
+CATEGORY_NAMES = {"train": "Training", "validation": "Validation", "new_graph": "New Graph", "new_geo": "New Geo",
                   "new_graph_geo": "New Graph & Geo"}
 # GET-Zero Table 1 (deg/s, mean over 5 seeds), for the reader's comparison only.
 PAPER = {"RL experts": {"train": 16.50},
@@ -55,6 +55,13 @@ PAPER_SIZE_ORDER = ("127", "009", "121", "023", "131", "154", "002", "169", "103
 
 class ExperimentError(LerobotGetError):
     """An experiment that cannot start or go on (bad settings, a failed training run)."""
+
+
+def check_policy_args(policy_args: tuple[str, ...]) -> None:
+    """Extra lerobot-train flags must be ``--policy.NAME=VALUE`` (ValueError otherwise)."""
+    bad = [a for a in policy_args if not a.startswith("--policy.") or "=" not in a]
+    if bad:
+        raise ValueError(f"policy_args must be lerobot-train flags --policy.NAME=VALUE, got {bad}")
 
 
 @dataclass
@@ -77,11 +84,14 @@ class ExperimentConfig:
     hands_per_category: int | None = None          # score only the first k hands of each category
     sizes: tuple[int, ...] = (1, 3, 5, 10)         # Fig. 5: numbers of train hands (nested sets)
     hours: tuple[float, ...] = (0.05, 0.1, 0.2)    # data-hours: demo hours per train hand (nested sets)
+    policy_args: tuple[str, ...] = ()              # more lerobot-train flags for every row, e.g. a regulariser
 
     def __post_init__(self):
         self.rows = tuple(self.rows)
         self.sizes = tuple(self.sizes)
         self.hours = tuple(self.hours)
+        self.policy_args = tuple(self.policy_args)
+        check_policy_args(self.policy_args)
         unknown = [r for r in self.rows if r not in ABLATIONS]
         if unknown or not self.rows:
             raise ValueError(f"rows {unknown or '(none)'} unknown: choose from {', '.join(ABLATIONS)}")
@@ -105,7 +115,8 @@ class ExperimentConfig:
     def training(self) -> dict:
         """What a run's checkpoint depends on (a folder trained otherwise is refused, not mixed in)."""
         return {"dataset": str(Path(self.dataset).resolve()), "preset": self.preset, "steps": self.steps,
-                "batch_size": self.batch_size, "lr": self.lr}
+                "batch_size": self.batch_size, "lr": self.lr} | ({"policy_args": list(self.policy_args)}
+                                                                 if self.policy_args else {})
 
     def protocol(self) -> dict:
         return {"envs": self.envs, "steps": self.eval_steps, "seed": 0, "physics": "fast"}
@@ -129,8 +140,14 @@ def splits(config: ExperimentConfig) -> dict[str, list[str]]:
 
 
 def scored(config: ExperimentConfig, split: dict[str, list[str]]) -> dict[str, list[str]]:
-    """The hands each category is scored on (the first ``hands_per_category``; training uses all)."""
-    return {c: hands[: config.hands_per_category] for c, hands in split.items()}
+    """The hands each category is scored on (the first ``hands_per_category``; training uses all), in the
+    order of :func:`categories`; a split set without validation hands has no validation category."""
+    return {c: split[c][: config.hands_per_category] for c in categories(split)}
+
+
+def categories(split: dict[str, list[str]]) -> list[str]:
+    """The categories a table shows: training, validation (where the split set has it), the three tests."""
+    return [c for c in ("train", "validation", *SPLITS[1:]) if split.get(c)]
 
 
 def size_order(train: list[str]) -> list[str]:
@@ -146,11 +163,14 @@ def run_folder(out: Path, row: str, seed: int, subset: str | None = None) -> Pat
 
 
 def train_args(config: ExperimentConfig, row: str, seed: int, output_dir: Path,
-               episodes: list[int] | None) -> list[str]:
-    """``lerobot-train`` arguments for one row and seed (the row's ablation flags on the GET policy)."""
+               episodes: list[int] | None, init: Path | None = None) -> list[str]:
+    """``lerobot-train`` arguments for one row and seed: a fresh GET policy with the row's ablation flags
+    and ``config.policy_args``, or with ``init`` a fine-tune of that ``pretrained_model`` (its own flags)."""
     root = Path(config.dataset)
-    args = ["--policy.type=get", f"--policy.preset={config.preset}", f"--policy.optimizer_lr={config.lr}",
-            *(f"--policy.{k}={str(v).lower()}" for k, v in ABLATIONS[row].items()),
+    policy = ([f"--policy.path={init}"] if init is not None else
+              ["--policy.type=get", f"--policy.preset={config.preset}",
+               *(f"--policy.{k}={str(v).lower()}" for k, v in ABLATIONS[row].items()), *config.policy_args])
+    args = [*policy, f"--policy.optimizer_lr={config.lr}",
             f"--dataset.repo_id=local/{root.name}", f"--dataset.root={root}", "--policy.device=cpu",
             "--policy.push_to_hub=false", "--wandb.enable=false", f"--steps={config.steps}",
             f"--batch_size={config.batch_size}", f"--seed={seed}", f"--save_freq={config.save_freq}",
@@ -170,12 +190,14 @@ def _read_json(path: Path) -> dict | None:
 
 
 def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands: list[str],
-              episodes: list[int] | None, subset: dict | None = None) -> Path:
+              episodes: list[int] | None, subset: dict | None = None, init: Path | None = None) -> Path:
     """Train (or resume, or find) one run; returns its final ``pretrained_model`` folder. ``subset``:
-    what selected ``episodes``, kept in the run's settings (e.g. ``{"hours_per_hand": 0.05}``)."""
+    what selected ``episodes``, kept in the run's settings (e.g. ``{"hours_per_hand": 0.05}``); ``init``:
+    a ``pretrained_model`` to fine-tune instead of a fresh policy (DAgger rounds)."""
     from lerobot.common.train_utils import get_step_identifier
 
-    settings = config.training() | {"row": row, "seed": seed, "hands": hands} | (subset or {})
+    settings = (config.training() | {"row": row, "seed": seed, "hands": hands} | (subset or {})
+                | ({"init": str(init)} if init is not None else {}))
     run = _read_json(folder / "run.json")
     if run is not None and run["settings"] != settings:
         raise ExperimentError(f"{folder} was trained with other settings ({run['settings']}); use another --out")
@@ -189,7 +211,7 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
         args = [f"--config_path={resume}", "--resume=true"]
     else:
         shutil.rmtree(train, ignore_errors=True)  # a run that never checkpointed: start again
-        args = train_args(config, row, seed, train, episodes)
+        args = train_args(config, row, seed, train, episodes, init)
         run = {"settings": settings, "train_s": 0.0, "finished": False}
     write_atomic(folder / "run.json", json.dumps(run, indent=1))
     start = time.perf_counter()
@@ -216,45 +238,59 @@ def _weights_file(hand_spec: str) -> Path:
     return resolve_expert(hand_spec)
 
 
+HANDS_PER_BATCH = 12  # hands scored together: one policy call per step for all their envs; kept after each batch
+
+
 def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, threads: int = 2,
                    bar: tqdm | None = None) -> dict:
     """Score ``spec`` (``get:CHECKPOINT``, or ``expert:`` for each hand's own expert) on each hand with
-    ``protocol`` (``ExperimentConfig.protocol()``), keeping each hand's result in ``path`` as it finishes.
+    ``protocol`` (``ExperimentConfig.protocol()``), ``HANDS_PER_BATCH`` hands at a time in one simulation
+    (:func:`~lerobot_get.sim.evaluate.evaluate_many`), keeping each batch's results in ``path`` as it finishes.
 
     A kept result is reused only while the weights and the hand's grasp pose are the ones it was scored
     with (``weights_sha256``, ``grasp_pose``): another checkpoint under the same name, a re-shipped expert,
     or a hand whose episodes now start around another pose, is scored again. Results kept before these
     were recorded count as scored with the whole thumb's pose, which every hand had until the 3-joint
     thumb got its own."""
-    from lerobot_get.eval.sim_policy import policy_factory
-    from lerobot_get.sim.evaluate import evaluate
+    from lerobot_get.eval.sim_policy import hands_policy_factory
+    from lerobot_get.sim.evaluate import evaluate_many
 
     saved = _read_json(path) or {"protocol": protocol, "hands": {}}
     if saved["protocol"] != protocol:
         raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
     path.parent.mkdir(parents=True, exist_ok=True)
     digests: dict[Path, str] = {}  # a checkpoint scored on every hand is hashed once
+    todo, stamps = [], {}
     for hand_id in hands:
-        hand_spec = spec + hand_id if spec == "expert:" else spec
-        weights = _weights_file(hand_spec)
+        weights = _weights_file(spec + hand_id if spec == "expert:" else spec)
         if weights not in digests:
             digests[weights] = file_sha256(weights)
-        digest = digests[weights]
         hand = get_hand(hand_id)
-        pose = [round(float(a), 4) for a in hand.grasp_pose]
+        stamps[hand_id] = {"weights_sha256": digests[weights], "grasp_pose": [round(float(a), 4)
+                                                                               for a in hand.grasp_pose]}
         kept = saved["hands"].get(hand_id) or {}
         # kept before the pose was recorded: scored with the whole thumb's pose, a 3-joint thumb's no longer
-        kept_pose = kept.get("grasp_pose", None if hand.has_short_thumb else pose)
-        if not kept or kept.get("weights_sha256", digest) != digest or kept_pose != pose:
-            factory = policy_factory(hand_spec)
-            start = time.perf_counter()
-            result = evaluate(hand, factory, envs=protocol["envs"], steps=protocol["steps"],
-                              seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
-            saved["hands"][hand_id] = result | {"eval_s": round(time.perf_counter() - start, 1),
-                                                "weights_sha256": digest, "grasp_pose": pose}
-            write_atomic(path, json.dumps(saved, indent=1))
-        if bar is not None:
+        kept_pose = kept.get("grasp_pose", None if hand.has_short_thumb else stamps[hand_id]["grasp_pose"])
+        if (not kept or kept.get("weights_sha256", digests[weights]) != digests[weights]
+                or kept_pose != stamps[hand_id]["grasp_pose"]):
+            todo.append(hand)
+        elif bar is not None:
             bar.update(1)
+    factory = hands_policy_factory(spec)
+    for first in range(0, len(todo), HANDS_PER_BATCH):
+        batch = todo[first:first + HANDS_PER_BATCH]
+        start = time.perf_counter()
+        try:
+            results = evaluate_many(batch, factory, envs=protocol["envs"], steps=protocol["steps"],
+                                    seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
+        except ActionError as e:
+            raise ActionError(f"{spec} on hands {' '.join(h.id for h in batch)}: {e}") from None
+        seconds = round((time.perf_counter() - start) / len(batch), 1)  # the batch's wall time, per hand
+        for hand, result in zip(batch, results, strict=True):
+            saved["hands"][hand.id] = result | {"eval_s": seconds, "batch": len(batch)} | stamps[hand.id]
+        write_atomic(path, json.dumps(saved, indent=1))
+        if bar is not None:
+            bar.update(len(batch))
     return {h: saved["hands"][h] for h in hands}
 
 
@@ -300,7 +336,7 @@ def table1(config: ExperimentConfig, progress: bool = True) -> dict:
     out = Path(config.out)
     split = splits(config)
     shown = scored(config, split)
-    hands = [h for category in SPLITS for h in shown[category]]
+    hands = [h for hands in shown.values() for h in hands]
     expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
     pairs = [(row, seed) for seed in range(config.seeds) for row in config.rows]
     bar = tqdm(total=len(pairs) * len(hands) + len(expert_hands), desc="table1 hands scored", unit="hand",
@@ -328,6 +364,8 @@ def _write_table(out: Path, name: str, per_run: dict, split: dict, shown: dict, 
                  split_set_name: str, command: str, train_s: dict | None = None) -> dict:
     """``rows`` (see ``_row_summary``), ``splits``, ``command``; the raw per-seed scores under ``runs``."""
     table = {"rows": {row: _row_summary(runs, shown) for row, runs in per_run.items()}, "splits": split,
+             "validation": split.get("validation", []),
+             "selection": "each run's final checkpoint (no round, epoch or setting chosen by score)",
              "command": command, "scored": shown, "split_set": split_set_name, "protocol": protocol,
              "config": config, "train_s": train_s,
              "runs": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
@@ -377,7 +415,7 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
     # Training = the hands every policy learned from (as far as their datasets are on this machine)
     split = split_set(split_set_name, [h for h in passing if all(h in k for k in known)])
     shown = scored(config, split)
-    hands = [h for category in SPLITS for h in shown[category]]
+    hands = [h for hands in shown.values() for h in hands]
     expert_hands = [e["hand"] for e in experts if e["hand"] in hands]
     bar = tqdm(total=len(policies) * len(hands) + len(expert_hands), desc="zero-shot hands scored", unit="hand",
                disable=None if progress else True)
@@ -406,14 +444,14 @@ def _cell(summary: dict, category: str) -> str:
 
 def table_markdown(table: dict) -> str:
     """The paper's layout: deg/s mean ± std over seeds (drops/min), then the paper's figures."""
-    rows = table["rows"]
-    lines = ["| | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |", "|---" * (len(SPLITS) + 1) + "|"]
+    rows, shown = table["rows"], list(table["scored"])
+    lines = ["| | " + " | ".join(CATEGORY_NAMES[c] for c in shown) + " |", "|---" * (len(shown) + 1) + "|"]
     for row, summary in rows.items():
-        lines.append(f"| {row} | " + " | ".join(_cell(summary, c) for c in SPLITS) + " |")
+        lines.append(f"| {row} | " + " | ".join(_cell(summary, c) for c in shown) + " |")
     baselines = [r for r in ("ET", "ET+DFS") if r in rows]
     if "GET" in rows and baselines:
         ratios = []
-        for c in SPLITS:
+        for c in shown:
             best = max((rows[b][c][0] for b in baselines if c in rows[b]), default=None)
             get = rows["GET"][c][0] if c in rows["GET"] else None
             ratios.append(f"{get / best:.2f}x" if best and best > 0 and get is not None else "–")
@@ -423,7 +461,7 @@ def table_markdown(table: dict) -> str:
     lines += ["", f"deg/s (drops/min), mean ± std over {seeds} seed(s); each category the mean over its hands; "
               f"{protocol['envs']} envs x {protocol['steps']} control steps per hand, seed {protocol['seed']}. "
               f"RL experts: the shipped experts, same protocol, hands with an expert only.",
-              "Hands: " + "; ".join(f"{CATEGORY_NAMES[c]} {' '.join(table['scored'][c])}" for c in SPLITS), "",
+              "Hands: " + "; ".join(f"{CATEGORY_NAMES[c]} {' '.join(table['scored'][c])}" for c in shown), "",
               "GET-Zero (paper, 5 seeds): | " + " | ".join(CATEGORY_NAMES[c] for c in SPLITS) + " |"]
     for row in rows:
         if row in PAPER:
@@ -441,12 +479,13 @@ def plot_table1(table: dict, path: Path) -> Path:
     rows = table["rows"]
     fig, ax = plt.subplots(figsize=(8, 4))
     width = 0.8 / max(len(rows), 1)
-    x = np.arange(len(SPLITS))
+    shown = list(table["scored"])
+    x = np.arange(len(shown))
     for i, (row, summary) in enumerate(rows.items()):
-        values = [summary[c][0] if c in summary else np.nan for c in SPLITS]
-        errors = [summary[c][1] if c in summary else 0.0 for c in SPLITS]
+        values = [summary[c][0] if c in summary else np.nan for c in shown]
+        errors = [summary[c][1] if c in summary else 0.0 for c in shown]
         ax.bar(x + (i - (len(rows) - 1) / 2) * width, values, width, yerr=errors, capsize=3, label=row)
-    ax.set_xticks(x, [CATEGORY_NAMES[c] for c in SPLITS])
+    ax.set_xticks(x, [CATEGORY_NAMES[c] for c in shown])
     ax.set_ylabel("cube rotation (deg/s)")
     seeds = max((s["seeds"] for s in rows.values()), default=0)
     ax.set_title(f"deg/s by category ({table['split_set']} split set, {seeds} seed(s))")

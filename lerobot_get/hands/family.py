@@ -60,7 +60,7 @@ def _random_extensions() -> dict[str, tuple[str, frozenset[str]]]:
 @functools.cache
 def _splits() -> dict[str, tuple[str, ...]]:
     raw = yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())
-    return {k: tuple(str(v) for v in raw[k]) for k in SPLITS}
+    return {k: tuple(str(v) for v in raw[k]) for k in (*SPLITS, "validation")}
 
 
 def all_ids() -> list[str]:
@@ -76,7 +76,7 @@ def split_ids(split: str) -> list[str]:
 @functools.cache
 def _split_set_rules() -> dict[str, dict[str, str]]:
     raw = yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())["split_sets"]
-    return {name: {split: str(rules[split]) for split in SPLITS} for name, rules in raw.items()}
+    return {name: {split: str(rules[split]) for split in (*SPLITS, "validation")} for name, rules in raw.items()}
 
 
 def split_set_names() -> list[str]:
@@ -90,18 +90,24 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
         name: e.g. ``paper`` or ``cpu_scale``.
         expert_hands: ids of the hands that have a shipped expert meeting the bar (the ``train with
             expert`` rule keeps the paper's train hands among them, in the paper's order).
-    Returns: split -> hand ids; ``extensions of train`` is GET-Zero's random extension of each train hand.
+    Returns: split -> hand ids, and ``validation`` -> the hands held out of ``train`` for every choice
+        (empty where the rule is ``none``); ``extensions of train`` is GET-Zero's random extension of
+        each train hand.
     """
     rules = _split_set_rules()
     if name not in rules:
         raise HandError(f"unknown split set {name!r} (choose from {', '.join(rules)})")
     experts, out = set(expert_hands), {}
+    validation = {"validation": [h for h in _splits()["validation"] if h in experts], "none": []}
+    if rules[name]["validation"] not in validation:
+        raise HandError(f"splits.yaml: split set {name!r} has an unknown validation rule {rules[name]['validation']!r}")
+    held_out = validation[rules[name]["validation"]]
     for split in SPLITS:  # train first: the other rules derive from it
         rule = rules[name][split]
         if rule in SPLITS:
             out[split] = list(_splits()[rule])
         elif rule == "train with expert":
-            out[split] = [h for h in _splits()["train"] if h in experts]
+            out[split] = [h for h in _splits()["train"] if h in experts and h not in held_out]
         elif rule == "extensions of train":
             base_of = {ext: base for ext, (base, _) in _random_extensions().items() if base in _splits()["train"]}
             out[split] = [ext for h in out["train"] for ext, base in base_of.items() if base == h]
@@ -109,7 +115,7 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
             raise HandError(f"splits.yaml: split set {name!r} has an unknown rule {rule!r} for {split}")
     if not out["train"]:
         raise HandError(f"split set {name!r} has no train hands (none of the paper's train hands has an expert)")
-    return out
+    return out | {"validation": held_out}
 
 
 def hand_split(hand_id: str) -> str | None:

@@ -56,41 +56,91 @@ class GaitPolicy:
 BASELINES: dict[str, Callable[[CubeRotation], Policy]] = {"zero": ZeroPolicy, "gait": GaitPolicy}
 
 
+class HandsPolicy(Protocol):
+    """Acts for the envs of several hands at once: one observation array per hand in, one action array
+    per hand out; ``reset(hand_index, envs)`` (optional) starts new episodes in some envs of one hand."""
+
+    def __call__(self, observations: list[np.ndarray]) -> list[np.ndarray]: ...
+
+
+class PerHand:
+    """Single-hand policies side by side, one call per hand (baselines, per-hand expert MLPs)."""
+
+    def __init__(self, tasks: list[CubeRotation], make_policy: Callable[[CubeRotation], Policy]):
+        self.policies = [make_policy(task) for task in tasks]
+
+    def __call__(self, observations: list[np.ndarray]) -> list[np.ndarray]:
+        return [policy(obs) for policy, obs in zip(self.policies, observations, strict=True)]
+
+    def reset(self, hand_index: int, envs: np.ndarray) -> None:
+        if hasattr(self.policies[hand_index], "reset"):
+            self.policies[hand_index].reset(envs)
+
+
 def evaluate(hand: Hand, make_policy: Callable[[CubeRotation], Policy], envs: int = 100, steps: int = 500,
              seed: int = 0, physics: str = "fast", threads: int = 2, progress: bool = True,
              frames: list | None = None, max_frames: int = 200) -> dict:
-    """Run ``envs`` x ``steps`` control steps; deterministic given ``seed``. If ``frames`` is a list,
-    pictures of env 0 for the first ``max_frames`` steps are appended to it."""
+    """The metric for one hand: :func:`evaluate_many` of ``[hand]`` with ``make_policy(env)``'s policy.
+    If ``frames`` is a list, pictures of env 0 for the first ``max_frames`` steps are appended to it."""
+    return evaluate_many([hand], lambda tasks: PerHand(tasks, make_policy), envs, steps, seed, physics, threads,
+                         progress, frames, max_frames)[0]
+
+
+def evaluate_many(hands: list[Hand], make_policy: Callable[[list[CubeRotation]], HandsPolicy], envs: int = 100,
+                  steps: int = 500, seed: int = 0, physics: str = "fast", threads: int = 2, progress: bool = True,
+                  frames: list | None = None, max_frames: int = 200) -> list[dict]:
+    """Run ``envs`` x ``steps`` control steps on each hand, every hand's envs stepped together and the
+    policy called once per control step for all of them (GET takes mixed hands in one batch).
+
+    Each hand has its own task built exactly as a one-hand evaluation builds it (its model, grasp cache,
+    ``seed``, randomisation), so a hand's score does not depend on the hands beside it, except through
+    the policy's arithmetic on a larger batch. Deterministic given ``seed``.
+
+    Args:
+        hands: the hands to score; one result dict per hand, in this order.
+        make_policy: the tasks (one per hand) -> a :class:`HandsPolicy`.
+        envs, steps: envs per hand and control steps (20 Hz) each runs.
+        frames: if a list, pictures of the first hand's env 0 for the first ``max_frames`` steps are
+            appended to it.
+    """
     if envs < 1 or steps <= 3:
         raise ValueError(f"need envs >= 1 and steps > 3, got envs {envs}, steps {steps}")
+    if not hands:
+        raise ValueError("need at least one hand to evaluate")
     config = TaskConfig(physics=physics, randomization=Randomization(enabled=True, pushes=False))
-    env = CubeRotation(hand, load_grasps(hand, physics, threads=threads, progress=progress), envs, config,
-                       seed=seed, threads=threads)
-    yaw = drops = successes = episodes = 0.0
+    tasks: list[CubeRotation] = []
+    n = len(hands)
+    yaw, drops, successes, episodes = (np.zeros(n) for _ in range(4))
     renderer = None
     try:
-        policy = make_policy(env)
-        obs = env.observation()
-        renderer = TaskRenderer(env) if frames is not None else None
-        for _ in tqdm(range(steps), desc=f"eval {hand.id}", unit="step", disable=None if progress else True,
-                      leave=False):
-            obs, _, terminated, truncated, info = env.step(policy(obs))
-            yaw += info["yaw_step"].sum()
-            drops += info["dropped"].sum()
-            done = terminated | truncated
-            episodes += done.sum()
-            successes += info["is_success"][done].sum()
-            if done.any() and hasattr(policy, "reset"):
-                policy.reset(np.flatnonzero(done))
+        for hand in hands:
+            tasks.append(CubeRotation(hand, load_grasps(hand, physics, threads=threads, progress=progress), envs,
+                                      config, seed=seed, threads=threads))
+        policy = make_policy(tasks)
+        observations = [task.observation() for task in tasks]  # a non-finite action raises ActionError in step
+        renderer = TaskRenderer(tasks[0]) if frames is not None else None
+        desc = f"eval {hands[0].id}" if n == 1 else f"eval {n} hands"
+        for _ in tqdm(range(steps), desc=desc, unit="step", disable=None if progress else True, leave=False):
+            actions = policy(observations)
+            for i, (task, action) in enumerate(zip(tasks, actions, strict=True)):
+                observations[i], _, terminated, truncated, info = task.step(action)
+                yaw[i] += info["yaw_step"].sum()
+                drops[i] += info["dropped"].sum()
+                done = terminated | truncated
+                episodes[i] += done.sum()
+                successes[i] += info["is_success"][done].sum()
+                if done.any() and hasattr(policy, "reset"):
+                    policy.reset(i, np.flatnonzero(done))
             if renderer is not None and len(frames) < max_frames:
                 frames.append(renderer())
     finally:
         if renderer is not None:
             renderer.close()
-        env.close()
+        for task in tasks:
+            task.close()
     seconds = steps * CONTROL_DT
-    return {"hand": hand.id, "deg_per_s": round(float(np.degrees(yaw / envs / seconds)), 3),
-            "drops_per_min": round(float(drops / envs / (seconds / 60)), 3), "envs": envs, "steps": steps,
-            "seed": seed, "physics": physics, "finished_episodes": int(episodes),
-            "success_rate": round(float(successes / episodes), 3) if episodes else None,
-            "divergences": env.divergences}
+    return [{"hand": hand.id, "deg_per_s": round(float(np.degrees(yaw[i] / envs / seconds)), 3),
+             "drops_per_min": round(float(drops[i] / envs / (seconds / 60)), 3), "envs": envs, "steps": steps,
+             "seed": seed, "physics": physics, "finished_episodes": int(episodes[i]),
+             "success_rate": round(float(successes[i] / episodes[i]), 3) if episodes[i] else None,
+             "divergences": task.divergences} for i, (hand, task) in enumerate(zip(hands, tasks, strict=True))]

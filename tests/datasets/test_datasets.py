@@ -272,7 +272,7 @@ def test_collect_cli_errors(tmp_path, capsys):
 
 def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasps, tmp_path):
     from lerobot_get.conventions import ACTION_SCALE
-    from lerobot_get.eval.sim_policy import CheckpointPolicy
+    from lerobot_get.eval.sim_policy import policy_factory
     from lerobot_get.experts.policy import ExpertPolicy
     from lerobot_get.policies.get import GETPolicy
     from lerobot_get.policies.get.bench import policy_config
@@ -288,7 +288,7 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
         runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
                 for noise in (0.0, 0.3)}
         student = collect_module.rollout_round(task, expert, (0, 1, 0), 2,
-                                               actor=CheckpointPolicy(task, tmp_path / "student"))[0]
+                                               actor=policy_factory(f"get:{tmp_path / 'student'}")(task))[0]
     finally:
         task.close()
     clean, noisy = runs[0.0][0], runs[0.3][0]

@@ -17,7 +17,9 @@ def test_cpu_scale_split_set_follows_the_experts_and_the_paper_ids():
     assert cpu["train"] == ["001", "009", "103"]  # the paper's order
     assert cpu["new_geo"] == [f"{590 + paper_train.index(h)}" for h in cpu["train"]] == ["590", "596", "609"]
     assert cpu["new_graph"] == split_ids("new_graph") and cpu["new_graph_geo"] == split_ids("new_graph_geo")
-    assert split_set("paper") == {s: split_ids(s) for s in ("train", "new_graph", "new_geo", "new_graph_geo")}
+    paper = split_set("paper", paper_train)  # every train hand with an expert: all but the validation hands train
+    assert paper == {s: split_ids(s) for s in ("new_graph", "new_geo", "new_graph_geo")} | {
+        "train": [h for h in paper_train if h not in paper["validation"]], "validation": ["014", "022", "095", "125"]}
     with pytest.raises(HandError, match="unknown split set 'tiny'"):
         split_set("tiny")
     with pytest.raises(HandError, match="no train hands"):
@@ -286,3 +288,29 @@ def test_kept_scores_are_redone_when_a_hands_grasp_pose_moves(tmp_path):
     again = evaluate_hands("expert:", ["001", "119"], path, protocol, threads=1)
     assert again["001"]["deg_per_s"] == -1.0 and "grasp_pose" not in again["001"]
     assert again["119"]["deg_per_s"] == first["119"]["deg_per_s"] and "grasp_pose" in again["119"]
+
+
+@pytest.mark.slow
+def test_hands_scored_together_score_as_they_do_alone(trained_get, primed_grasps):
+    """Batched scoring (every hand's envs stepped together, one policy call per step) against one hand at a
+    time, same seed. Experts act per hand, so their scores are identical. GET acts for all hands in one
+    batch: a row's float32 arithmetic can round differently in a larger batch (~1e-7 relative) and contacts
+    amplify such differences over an episode, so GET is held to 0.05 deg/s, far inside the metric's own
+    noise between protocol seeds (0.3-0.9 deg/s per hand, docs/results/bar_seed_spread.json)."""
+    from lerobot_get.eval.sim_policy import hands_policy_factory, policy_factory
+    from lerobot_get.hands import get_hand
+    from lerobot_get.sim.evaluate import evaluate, evaluate_many
+
+    hands = [get_hand("001"), get_hand("009")]
+    protocol = {"envs": 4, "steps": 40, "seed": 2, "threads": 1, "progress": False}
+    together = evaluate_many(hands, hands_policy_factory("expert:"), **protocol)
+    alone = [evaluate(h, policy_factory(f"expert:{h.id}"), **protocol) for h in hands]
+    assert together == alone
+    assert together[0]["deg_per_s"] != together[1]["deg_per_s"]  # two hands, two experts: not one copied
+    spec = f"get:{trained_get}"
+    together = evaluate_many(hands, hands_policy_factory(spec), **protocol)
+    alone = [evaluate(h, policy_factory(spec), **protocol) for h in hands]
+    for a, b in zip(together, alone, strict=True):
+        assert a["hand"] == b["hand"] and abs(a["deg_per_s"] - b["deg_per_s"]) <= 0.05, (a, b)
+        one_drop = 60 / (protocol["envs"] * protocol["steps"] / 20)  # drops/min of a single drop
+        assert abs(a["drops_per_min"] - b["drops_per_min"]) <= one_drop

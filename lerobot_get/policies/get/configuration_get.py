@@ -61,13 +61,21 @@ class GETConfig(PreTrainedConfig):
     n_layers: int | None = None
     n_heads: int | None = None
     dim_feedforward: int | None = None
-    dropout: float = 0.1
+    dropout: float = 0.1                # in every layer (attention and feed-forward)
+    # Regularisers for new graphs, each chosen on validation hands (docs/policy.md). GET-Zero: dropout
+    # 0.1 after the token embedding; a joint-angle noise hook (off by default there).
+    embedding_dropout: float = 0.0      # on the embedded tokens
+    state_noise: float = 0.0            # rad, std of Gaussian noise on the observed joint angles, training only
     history: int = 6                    # steps of phase, joint angle and PD target per token (paper: 6)
     spatial_bias: bool = True           # SE: learned bias per shortest-path distance
     parent_child_bias: bool = True      # PE: learned bias per parent / child distance
     self_model: bool = True             # SL: forward-kinematics head, loss weight fk_loss_weight
     dfs_encoding: bool = False          # ET+DFS: learned embedding of the joint's position in DFS order
     fk_loss_weight: float = 2.0
+    # The FK error is squared in this unit (m). In metres (GET-Zero's) a trained FK error of a few mm
+    # squared is ~1,000x below the action MSE, so the self-modelling loss barely acts; 0.01 (cm) puts it
+    # at the action error's order, but an untrained FK head then dominates the first steps.
+    fk_loss_unit_m: float = 1.0
     # LeRobot's flag: bf16 autocast for training (lerobot-train) and inference (GETPolicy itself). Unset,
     # it is on where bf16 pays, measured: CUDA, or a CPU that multiplies bf16 in hardware with
     # dim_model >= 512 (paper: 2.2x fp32); the small preset's matmuls are too small (overhead-bound).
@@ -78,6 +86,7 @@ class GETConfig(PreTrainedConfig):
     optimizer_lr: float = 1.5e-4
     optimizer_betas: tuple[float, float] = (0.9, 0.98)
     optimizer_grad_clip_norm: float = 1.0
+    optimizer_weight_decay: float = 0.0
     warmup_fraction: float = 0.15
 
     normalization_mapping: dict[str, NormalizationMode] = field(default_factory=lambda: {
@@ -100,6 +109,13 @@ class GETConfig(PreTrainedConfig):
             raise ValueError(f"policy.dim_model {self.dim_model} must be divisible by policy.n_heads {self.n_heads}")
         if self.history < 1:
             raise ValueError(f"policy.history must be >= 1, got {self.history}")
+        if not (0 <= self.dropout < 1 and 0 <= self.embedding_dropout < 1):
+            raise ValueError(f"policy.dropout and policy.embedding_dropout must be in [0, 1), got {self.dropout} "
+                             f"and {self.embedding_dropout}")
+        if self.state_noise < 0 or self.optimizer_weight_decay < 0 or self.fk_loss_unit_m <= 0:
+            raise ValueError(f"policy.state_noise and policy.optimizer_weight_decay must be >= 0 and "
+                             f"policy.fk_loss_unit_m > 0, got {self.state_noise}, {self.optimizer_weight_decay}, "
+                             f"{self.fk_loss_unit_m}")
 
     def variant(self) -> str:
         flags = {k: getattr(self, k) for k in ABLATIONS["GET"]}
@@ -112,7 +128,7 @@ class GETConfig(PreTrainedConfig):
                              + ("" if "action" in self.output_features else " and the 'action' output"))
 
     def get_optimizer_preset(self) -> AdamConfig:
-        return AdamConfig(lr=self.optimizer_lr, betas=self.optimizer_betas,
+        return AdamConfig(lr=self.optimizer_lr, betas=self.optimizer_betas, weight_decay=self.optimizer_weight_decay,
                           grad_clip_norm=self.optimizer_grad_clip_norm)
 
     def get_scheduler_preset(self) -> InverseSqrtWithWarmupSchedulerConfig:

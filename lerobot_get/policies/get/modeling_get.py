@@ -8,7 +8,6 @@ LeRobot: it tokenises the demo schema, keeps each env's history, computes the lo
 
 import copy
 import logging
-from pathlib import Path
 
 import torch
 import torch.nn.functional as F
@@ -21,7 +20,6 @@ from lerobot_get.policies.get.configuration_get import GETConfig
 from lerobot_get.policies.get.structure import HandBank, joint_positions
 
 FIXED_FEATURES = 6  # joint origin xyz + rpy w.r.t. the parent link
-MODEL_CARD = Path(__file__).resolve().parents[3] / "model_card.md"
 FEATURE_DESCRIPTIONS = {"observation.state": "joint angles (rad), 16 motor-id slots",
                         "observation.pd_target": "PD targets (rad)", "observation.phase": "sin, cos of the 2 s clock",
                         "observation.joint_mask": "1 where the hand has the motor",
@@ -116,6 +114,7 @@ class GETModel(nn.Module):
         d = config.dim_model
         self.token_norm = nn.LayerNorm(token_dim)
         self.embed = nn.Linear(token_dim, d)
+        self.embedding_dropout = nn.Dropout(config.embedding_dropout)
         self.dfs_embedding = nn.Embedding(SLOTS, d) if config.dfs_encoding else None
         self.attention_bias = GraphAttentionBias(config.n_layers, config.n_heads, config.spatial_bias,
                                                  config.parent_child_bias, config.bias_init_std)
@@ -146,6 +145,7 @@ class GETModel(nn.Module):
         x = self.embed(self.token_norm(tokens.reshape(b * n, -1).index_select(0, slots)))
         if structure["dfs"] is not None:
             x = x + structure["dfs"]
+        x = self.embedding_dropout(x)
         for layer, attn_mask in zip(self.layers, structure["attn_masks"], strict=True):
             x = layer(x, attn_mask, slots)
         with torch.autocast(x.device.type, enabled=False):  # heads in fp32: bf16 would round joint positions to ~0.4 mm
@@ -278,6 +278,9 @@ class GETPolicy(PreTrainedPolicy):
 
     def forward(self, batch: dict[str, Tensor], reduction: str = "mean") -> tuple[Tensor, dict]:
         history = self._history_batch(batch)
+        if self.training and self.config.state_noise > 0:  # the FK target below follows the noisy angles
+            state = history["observation.state"]
+            history = history | {"observation.state": state + self.config.state_noise * torch.randn_like(state)}
         action, fk, rows = self._predict(history)
         mask = rows["mask"].float()
         joints = mask.sum(1)
@@ -288,8 +291,9 @@ class GETPolicy(PreTrainedPolicy):
         if fk is not None:
             with torch.autocast(action.device.type, enabled=False):  # the target in full precision
                 true = joint_positions(rows, history["observation.state"][:, -1])
-            error = ((fk - true) ** 2).sum(-1)
-            loss = loss + self.config.fk_loss_weight * (error * mask).sum(1) / (3 * joints)
+            error = ((fk - true) ** 2).sum(-1)  # m²
+            fk_mse = (error * mask).sum(1) / (3 * joints * self.config.fk_loss_unit_m**2)  # in fk_loss_unit_m²
+            loss = loss + self.config.fk_loss_weight * fk_mse
             logs["fk_mm"] = ((error.sqrt() * mask).sum() / mask.sum()).item() * 1000
         return (loss.mean() if reduction == "mean" else loss), logs
 
@@ -328,8 +332,10 @@ class GETPolicy(PreTrainedPolicy):
         from huggingface_hub import ModelCard, ModelCardData
         from lerobot.policies.pretrained import _build_card_context
 
-        template = MODEL_CARD if MODEL_CARD.exists() else files("lerobot.templates") / "lerobot_modelcard_template.md"
-        card_data = ModelCardData(license=license or "apache-2.0", library_name="lerobot", pipeline_tag="robotics",
+        from lerobot_get.paths import MODEL_CARD
+
+        template = MODEL_CARD if MODEL_CARD.is_file() else files("lerobot.templates") / "lerobot_modelcard_template.md"
+        card_data = ModelCardData(license=license or "mit", library_name="lerobot", pipeline_tag="robotics",
                                   tags=sorted(set(tags or []) | {"robotics", "lerobot", model_type, "get-zero",
                                                                  "leap_hand"}),
                                   model_name=model_type, datasets=dataset_repo_id)
