@@ -14,6 +14,7 @@ from lerobot_get.robots.motors import LEAP_BAUDRATE
 class LeapHandLeaderConfig(TeleoperatorConfig):
     port: str                      # serial port of the leader hand, e.g. /dev/ttyUSB1
     hand: str = "001"              # the variant the leader is built as: which motor ids must answer
+    follower_hand: str = ""        # the follower's variant (--robot.hand): which joints to give; "" = the leader's
     baudrate: int = LEAP_BAUDRATE
     retries: int = 2               # a read fails after 1 + retries lost / corrupt replies in a row
 

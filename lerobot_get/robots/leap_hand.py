@@ -32,6 +32,7 @@ from lerobot_get.hands import get_hand
 from lerobot_get.hands.spec import JOINT_LIMIT_RAD
 from lerobot_get.robots.config_leap_hand import LeapHandConfig
 from lerobot_get.robots.control_rate import ControlRateGuard
+from lerobot_get.robots.motor_setup import setup_hand_motors
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
 from lerobot_get.session import attach_hand, detach_hand
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
@@ -194,6 +195,13 @@ class LeapHand(Robot):
                 self.bus.write("Position_I_Gain", joint, int(cfg.i_gain * scale))
                 self.bus.write("Position_D_Gain", joint, int(cfg.d_gain * scale))
         self.bus.enable_torque()
+
+    def setup_motors(self) -> None:
+        """``lerobot-setup-motors``: each motor, plugged in alone, gets its joint's id and the hand's baud rate."""
+        if self.bus is None:
+            print("the sim twin has no motors to set up")
+            return
+        setup_hand_motors(self.bus, f"leap_hand {self.hand.id}")
 
     def get_observation(self) -> dict[str, float]:
         cfg = self.config

@@ -2,17 +2,20 @@
 
 It reads the same motors through the same bus as :class:`~lerobot_get.robots.leap_hand.LeapHand`
 (:class:`~lerobot_get.robots.motors.LeapMotorsBus`) and reports ``<motor id>.pos`` in radians, the
-follower's action names, so a follower takes the joints it has by motor id. A leader missing a joint the
-follower has is refused by the follower's check of every action (it names the missing joints).
+follower's action names, for the joints the follower has (``follower_hand``, default the leader's own
+variant), matched by motor id. A leader missing a joint the follower has is refused at connect, before
+a packet is sent; a leader's joint the follower lacks is read and not given.
 """
 
 from __future__ import annotations
 
 from lerobot.teleoperators.teleoperator import Teleoperator
 
+from lerobot_get.errors import RobotError
 from lerobot_get.hands import get_hand
 from lerobot_get.robots.config_leap_hand_leader import LeapHandLeaderConfig
 from lerobot_get.robots.leap_hand import OPEN_POSE_TOLERANCE, HandSafetyError, to_rad
+from lerobot_get.robots.motor_setup import setup_hand_motors
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
 
 
@@ -25,12 +28,13 @@ class LeapHandLeader(Teleoperator):
         self.config = config
         self.hand = get_hand(config.hand)
         self.joints = self.hand.joint_names
+        self.follower = get_hand(config.follower_hand) if config.follower_hand else self.hand
         self.bus = LeapMotorsBus(config.port, hand_motors(self.hand), calibration=self.calibration,
                                  baudrate=config.baudrate)
 
     @property
     def action_features(self) -> dict:
-        return {f"{j}.pos": float for j in self.joints}
+        return {f"{j}.pos": float for j in self.follower.joint_names}
 
     @property
     def feedback_features(self) -> dict:
@@ -45,6 +49,11 @@ class LeapHandLeader(Teleoperator):
         return self.bus.is_calibrated
 
     def connect(self, calibrate: bool = True) -> None:
+        missing = [j for j in self.follower.joint_names if j not in self.joints]
+        if missing:  # the follower would get no target for these joints: refused before the bus is opened
+            raise RobotError(f"leap_hand_leader: leader hand {self.hand.id} has joints {self.joints} but follower hand "
+                             f"{self.follower.id} has {self.follower.joint_names}: no leader joint for {missing}; "
+                             "use a leader built with every joint of the follower (--teleop.hand)")
         self.bus.connect()  # pings every motor the leader's hand has; a missing one is named
         self.bus.disable_torque(num_retry=self.config.retries)  # moved by hand, never driven
         if self.calibration:
@@ -68,9 +77,14 @@ class LeapHandLeader(Teleoperator):
     def configure(self) -> None:
         self.bus.disable_torque(num_retry=self.config.retries)
 
+    def setup_motors(self) -> None:
+        """``lerobot-setup-motors``: each motor, plugged in alone, gets its joint's id and the hand's baud rate."""
+        setup_hand_motors(self.bus, f"leap_hand_leader {self.hand.id}")
+
     def get_action(self) -> dict[str, float]:
-        """The leader's joint angles (rad), ``<motor id>.pos``."""
-        return {f"{j}.pos": q for j, q in self._present().items()}
+        """The leader's joint angles (rad) for the follower's joints, ``<motor id>.pos``."""
+        present = self._present()
+        return {f"{j}.pos": present[j] for j in self.follower.joint_names}
 
     def send_feedback(self, feedback: dict) -> None:
         pass  # no force feedback: the leader's motors stay limp

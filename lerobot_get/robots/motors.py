@@ -41,6 +41,7 @@ class LeapMotorsBus(DynamixelMotorsBus):
         # The SDK opens the port at self.baudrate (1 Mbps unless told): the connect handshake must
         # already ping at the hand's rate, or every motor looks missing.
         self.port_handler.baudrate = baudrate
+        self.default_baudrate = baudrate  # the rate LeRobot's setup_motor programs into each motor
 
 
 def hand_motors(hand: Hand) -> dict[str, Motor]:
