@@ -1,4 +1,4 @@
-"""``lerobot-get demos``: expert demonstrations as LeRobot datasets (collect, info, merge, push)."""
+"""``lerobot-get demos``: expert demonstrations as LeRobot datasets (collect, info, merge, push, import)."""
 
 from __future__ import annotations
 
@@ -86,8 +86,20 @@ def cmd_demos_push(args) -> None:
 
 
 
+def cmd_demos_import(args) -> None:
+    from lerobot_get.datasets.import_robot import import_robot_dataset
+
+    info = import_robot_dataset(args.source, get_hand(args.hand), args.out, repo_id=args.repo_id)
+    if args.json:
+        print(json.dumps(info))
+        return
+    frames = sum(e["length"] for e in info["episodes"])
+    print(f"{args.out}: {len(info['episodes'])} episodes, {frames} frames of hand {args.hand} from {info['source']}; "
+          f"{info['saturated']:.1%} of action values at +-1 (moves faster than 1/24 rad a frame)")
+
+
 def add_parser(sub) -> None:
-    demos = sub.add_parser("demos", help="expert demonstrations as LeRobot datasets: collect, info, merge, push")
+    demos = sub.add_parser("demos", help="demonstrations as LeRobot datasets: collect, info, merge, push, import")
     ds = demos.add_subparsers(dest="command", required=True)
     p = ds.add_parser("collect", help="roll out each hand's expert into one LeRobot v3.0 dataset (resumable)")
     p.add_argument("--hands", nargs="+", required=True, metavar="ID")
@@ -122,3 +134,10 @@ def add_parser(sub) -> None:
     p.add_argument("--repo-id", required=True)
     p.add_argument("--private", action="store_true")
     p.set_defaults(func=cmd_demos_push)
+    p = ds.add_parser("import", help="a dataset recorded on a LEAP hand (lerobot-record, lerobot-rollout) as demos")
+    p.add_argument("source", metavar="ROBOT_DATASET", help="its folder, or a Hub dataset repo id in the local cache")
+    p.add_argument("--hand", required=True, metavar="ID", help="the variant it was recorded on (--robot.hand)")
+    p.add_argument("--out", required=True, help="the demo dataset folder (must not exist)")
+    p.add_argument("--repo-id", help="Hub name for the dataset (default local/<out name>)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_demos_import)
