@@ -40,7 +40,7 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
     when it meets the bar (>= 12 deg/s, <= 2 drops/min): only passing experts are shipped. With ``screen``, every seed
     first trains ``screen`` iterations and only the best of them goes on to ``iterations``: the
-    hands' learning curves part by ~5M steps (README), and 3 seeds at full length cost 3x. With
+    seeds' learning curves part late (docs/experts.md, "The farm"), and 3 seeds at full length cost 3x. With
     ``warm_start``, each hand begins from the nearest shipped expert by graph (read when the hand starts,
     so hands shipped earlier in the same farm count). ``stop_at``: see :func:`train_expert`.
     """

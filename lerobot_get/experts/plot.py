@@ -40,7 +40,7 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
     reward = who.get("reward") or config.get("task", {}).get("reward")
     source = who.get("warm_start")  # progress: the source hand's id; manifest: {"hand", "policy"}
     source = source["hand"] if isinstance(source, dict) else source
-    bf16 = config.get("mixed_precision")  # absent before session 9: fp32
+    bf16 = config.get("mixed_precision")  # absent from manifests older than the bf16 update: those ran fp32
     training = changed_training(who.get("training") or config)  # progress: the changed ones; manifest: all
     label = ", ".join(filter(None, [f"hand {who['hand']} seed {who['seed']}", reward_label(reward or {}),
                                     *(f"{name} {value}" for name, value in training.items()),

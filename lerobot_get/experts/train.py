@@ -43,7 +43,7 @@ from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomi
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 # Ours on top: the cube held for those 30 s. The metric counts a falling cube's yaw, so a policy that
-# flings the cube passes GET-Zero's bar alone (README: hand 006 seed 0, "31 deg/s" at 13 drops/min).
+# flings the cube passes GET-Zero's bar alone (docs/experts.md, "The bar").
 MAX_DROPS_PER_MIN = 2.0
 BAR = f">= {PASS_DEG_PER_S:g} deg/s, <= {MAX_DROPS_PER_MIN:g} drops/min"  # how messages name it
 # The rules of a training's flags, as messages state them (ExpertConfig checks --envs and --threads,
@@ -62,8 +62,9 @@ def expert_task() -> TaskConfig:
     and each episode's cube drawn from a pool made when the task starts (the scores stay GET-Zero's protocol).
 
     A finger gait turns the cube in bursts, so its per-step yaw rate often passes 0.25 rad/s (14.3
-    deg/s) even when it averages 7: with GET-Zero's clip, runs settled there (README: 022, 123, 124).
-    The pool lets envs holding the same cube share one model, 4-10% faster (docs/simulator.md).
+    deg/s) even when it averages 7: with GET-Zero's clip a faster gait earns little more while its pose
+    penalty grows (docs/experts.md, "The recipe"). The pool lets envs holding the same cube share one
+    model, which keeps the models in cache (docs/simulator.md, "Cubes share models").
     """
     return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5),
                       randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
@@ -90,9 +91,9 @@ class ExpertConfig:
     gamma: float = 0.99
     lam: float = 0.95
     entropy_coef: float = 0.0
-    # rsl-rl's bf16 autocast of the PPO update, on where the CPU multiplies bf16 in hardware: the update was a
-    # third of a farm job's time and runs 1.4x faster; bf16 runs met the bar 0.5M steps before fp32's on 056
-    # and 0.3M after on 121, one seed each (docs/experts.md, session 9)
+    # rsl-rl's bf16 autocast of the PPO update, on where the CPU multiplies bf16 in hardware: the update is a
+    # third of a training job's time and runs faster in bf16, and the recipe still meets the bar with it
+    # (docs/experts.md, "The bf16 PPO update")
     mixed_precision: bool = field(default_factory=native_bf16)
     pushes: bool = True
     threads: int = 2
@@ -318,8 +319,8 @@ class ExpertTraining:
 
         A ``policy.pt`` of this same hand with its run's ``checkpoint.pt`` beside it is continued whole:
         actor, action std, critic and optimiser (rsl-rl's own partial load), so a run can go on under other
-        settings (a heavier drop penalty) without the fresh critic and std of a warm start, which took 144
-        from 13.4 to 9.5 deg/s and 3.1 to 5.4 drops/min in its first 0.4M steps (docs/experts.md, session 10).
+        settings (a heavier drop penalty) without the fresh critic and std of a warm start, which undo the gait
+        the run has learned (docs/experts.md, "Warm starts" and "A run that drops the cube").
         """
         checkpoint = Path(policy).with_name("checkpoint.pt")
         if self.warm_source.id == self.hand.id and checkpoint.exists():

@@ -3,8 +3,8 @@
 Both are measured on the task's own batch (``CubeRotation``: grasp-cache grasps with fingertip, palm and
 finger-finger contacts live, its randomised cubes and the models they share, PD targets at the grasp),
 the raw rate in short runs alternating with the batched ones and on the same envs, so that the ratio is
-the batching's overhead alone and not the machine's drift (raw 30k and 44k mj_step/s a minute apart on
-one host, session 8) or another cube's physics.
+the batching's overhead alone and not the machine's drift (a shared host's raw rate can move by a third
+within a minute: docs/simulator.md, "Performance") or another cube's physics.
 """
 
 from __future__ import annotations
