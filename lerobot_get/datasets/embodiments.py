@@ -35,6 +35,9 @@ FORMAT = 1
 
 @dataclass
 class DemoEmbodiments:
+    """The hands of a demo dataset (``meta/embodiments.json``): each hand's description and URDF, and the
+    hand of every episode."""
+
     hands: dict[str, Hand]  # hand id -> hand, in first-episode order
     urdf: dict[str, str]    # hand id -> URDF text
     episodes: list[str]     # hand id of each episode, by episode_index
@@ -47,6 +50,7 @@ class DemoEmbodiments:
         return cls(by_id, {i: urdf_text(h) for i, h in by_id.items()}, [h.id for h in hands])
 
     def hand(self, episode_index: int) -> Hand:
+        """The :class:`Hand` that episode ``episode_index`` was recorded on."""
         return self.hands[self.episodes[episode_index]]
 
     def codes(self) -> dict[int, str]:
@@ -77,11 +81,22 @@ def _unique_codes(hands, where: str) -> dict[int, str]:
 
 
 def write_embodiments(root: str | Path, embodiments: DemoEmbodiments) -> Path:
+    """Write ``root/meta/embodiments.json`` atomically; returns its path."""
     return write_atomic(Path(root) / EMBODIMENTS_FILE, json.dumps(embodiments.to_json(), indent=1))
 
 
 def read_embodiments(root: str | Path) -> DemoEmbodiments:
-    """The hands of a demo dataset at ``root`` (a local folder, e.g. a Hub snapshot), checked."""
+    """The hands of a demo dataset, checked (user hands included, on a machine that never saw them).
+
+    Args:
+        root: the dataset's local folder (e.g. a Hub snapshot).
+
+    Returns:
+        Its :class:`DemoEmbodiments`.
+
+    Raises:
+        DemoError: ``meta/embodiments.json`` is missing or invalid, or two hands share a hand code.
+    """
     path = Path(root) / EMBODIMENTS_FILE
     if not path.exists():
         raise DemoError(f"{path} is missing: {root} is not a lerobot_get demo dataset "

@@ -36,7 +36,14 @@ FEATURES: dict[str, dict] = {key: _float(_NAMES[key]) for key in (*OBSERVATION_F
 
 
 def schema_problems(features: dict) -> list[str]:
-    """What differs between a dataset's features and the schema (empty when it matches)."""
+    """What differs between a dataset's features and the schema.
+
+    Args:
+        features: ``meta/info.json``'s ``features`` (key -> ``{"dtype", "shape", "names"}``).
+
+    Returns:
+        One line per mismatch (missing key, dtype, shape or names); empty when it matches.
+    """
     problems = []
     for key, want in FEATURES.items():
         have = features.get(key)
@@ -53,5 +60,14 @@ def schema_problems(features: dict) -> list[str]:
 
 
 def empty_frames(length: int) -> dict[str, np.ndarray]:
-    """Arrays for ``length`` frames of every schema feature, zero-filled."""
+    """Zero-filled arrays for ``length`` frames of every schema feature.
+
+    Args:
+        length: number of frames.
+
+    Returns:
+        feature key -> float32 array (length, *shape): (length, 16) for the per-motor features
+        (``observation.state``, ``observation.pd_target``, ``observation.joint_mask``, ``action``),
+        (length, 2) for ``observation.phase``, (length, 1) for ``observation.hand_index``.
+    """
     return {key: np.zeros((length, *f["shape"]), dtype=np.float32) for key, f in FEATURES.items()}

@@ -64,10 +64,22 @@ def _splits() -> dict[str, tuple[str, ...]]:
 
 
 def all_ids() -> list[str]:
+    """Every GET-Zero hand id, ``["001", ..., "633"]``, zero-padded."""
     return [f"{i:03d}" for i in range(1, LAST_ID + 1)]
 
 
 def split_ids(split: str) -> list[str]:
+    """The hand ids of one of GET-Zero's splits (hand_configs/splits.yaml), in the file's order.
+
+    Args:
+        split: ``train``, ``new_graph``, ``new_geo`` or ``new_graph_geo``.
+
+    Returns:
+        Zero-padded hand ids.
+
+    Raises:
+        HandError: an unknown split.
+    """
     if split not in SPLITS:
         raise HandError(f"unknown split {split!r} (choose from {', '.join(SPLITS)})")
     return list(_splits()[split])
@@ -80,6 +92,7 @@ def _split_set_rules() -> dict[str, dict[str, str]]:
 
 
 def split_set_names() -> list[str]:
+    """The names of the split sets in hand_configs/splits.yaml (e.g. ``paper``, ``cpu_scale``)."""
     return list(_split_set_rules())
 
 
@@ -119,6 +132,15 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
 
 
 def hand_split(hand_id: str) -> str | None:
+    """The split a GET-Zero hand belongs to.
+
+    Args:
+        hand_id: a zero-padded id.
+
+    Returns:
+        ``train``, ``new_graph``, ``new_geo`` or ``new_graph_geo`` (a validation hand is a train-split hand),
+        or None for a hand in no split (most of the family, and user hands).
+    """
     for split, ids in _splits().items():
         if hand_id in ids:
             return split
@@ -126,6 +148,11 @@ def hand_split(hand_id: str) -> str | None:
 
 
 def describe(hand_id: str) -> str:
+    """One line on what a GET-Zero hand is: a graph variant or whose link extensions.
+
+    Args:
+        hand_id: a zero-padded id, 001-633.
+    """
     n = int(hand_id)
     if n <= N_GRAPH_VARIANTS:
         return "graph variant of LEAP v1"

@@ -31,6 +31,14 @@ class EmbodimentGraph:
 
 
 def adjacency(hand: Hand) -> np.ndarray:
+    """Which joints are neighbours: they share a parent link, or one's child link is the other's parent.
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        (n, n) bool, n = ``hand.dof`` in the order of ``hand.joints``; symmetric, False on the diagonal.
+    """
     parents = [j.parent_link for j in hand.joints]
     childs = [j.child_link for j in hand.joints]
     n = hand.dof
@@ -43,6 +51,18 @@ def adjacency(hand: Hand) -> np.ndarray:
 
 
 def embodiment_graph(hand: Hand) -> EmbodimentGraph:
+    """The graph GET attends with.
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        Its :class:`EmbodimentGraph`: adjacency (n, n) bool; spd, parent_distance and child_distance (n, n)
+        int64 hop counts in the order of ``hand.joints``.
+
+    Raises:
+        ValueError: the joint graph is not connected.
+    """
     adj = adjacency(hand)
     spd = shortest_path(adj.astype(float), unweighted=True, directed=False)
     if not np.isfinite(spd).all():
@@ -59,7 +79,8 @@ def embodiment_graph(hand: Hand) -> EmbodimentGraph:
 
 
 def joint_features(hand: Hand) -> np.ndarray:
-    """(n, 6) fixed per-joint features: origin xyz and rpy relative to the parent link.
+    """(n, 6) fixed per-joint features: origin xyz (m) and rpy (rad) relative to the parent link, float64,
+    in the order of ``hand.joints``.
 
     The rpy is re-derived from the origin's rotation matrix (as GET-Zero's tokenizer does with
     trimesh), so two descriptions of the same frame, e.g. a spec and its exported URDF, give the

@@ -15,7 +15,14 @@ LIMIT_SLACK = 1e-6  # rad: an angle this close outside a limit (float32 rounding
 
 
 def rpy_matrix(rpy) -> np.ndarray:
-    """URDF convention: R = Rz(yaw) @ Ry(pitch) @ Rx(roll)."""
+    """URDF convention: R = Rz(yaw) @ Ry(pitch) @ Rx(roll).
+
+    Args:
+        rpy: (roll, pitch, yaw) in rad, any 3-sequence of floats.
+
+    Returns:
+        (3, 3) rotation matrix, float64.
+    """
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
     return np.array([
@@ -35,7 +42,18 @@ def _axis_rotation(axis: np.ndarray, q: np.ndarray) -> np.ndarray:
 def joint_frames(hand: Hand, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Rotations (..., n, 3, 3) and positions (..., n, 3) of each joint's frame (= its child link frame).
 
-    ``q`` is (..., n) in the order of ``hand.joints``, each angle within its joint's limits (else HandError).
+    Args:
+        hand: the hand whose joints chain the transforms.
+        q: (..., n) joint angles in rad, n = ``hand.dof``, in the order of ``hand.joints``; any leading batch
+            shape.
+
+    Returns:
+        ``(rot, pos)``: rot (..., n, 3, 3) rotation matrices and pos (..., n, 3) positions in metres, both in
+        the base (``palm_lower``) frame, float64.
+
+    Raises:
+        ValueError: the last dimension of ``q`` is not ``hand.dof``.
+        HandError: an angle is outside its joint's limits (by more than ``LIMIT_SLACK``).
     """
     q = np.asarray(q, dtype=float)
     if q.shape[-1] != hand.dof:
@@ -63,5 +81,13 @@ def joint_frames(hand: Hand, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def joint_positions(hand: Hand, q: np.ndarray) -> np.ndarray:
-    """(..., n, 3): each joint frame's origin in the palm frame, metres (GET's self-model target)."""
+    """Each joint frame's origin in the palm frame (GET's self-model target).
+
+    Args:
+        hand: the hand.
+        q: (..., n) joint angles in rad in the order of ``hand.joints``, within their limits.
+
+    Returns:
+        (..., n, 3) positions in metres, float64.
+    """
     return joint_frames(hand, q)[1]

@@ -98,8 +98,10 @@ def _rpy_quat(rpy) -> np.ndarray:
 
 
 def mjcf_text(hand: Hand) -> str:
+    """The hand's MJCF (palm fixed at z 0.5 facing up, one position actuator per joint), as XML text."""
     return build_spec(hand).to_xml()
 
 
 def compile_model(hand: Hand) -> mujoco.MjModel:
+    """The hand's compiled MuJoCo model (no cube: the task adds it), from :func:`build_spec`."""
     return build_spec(hand).compile()

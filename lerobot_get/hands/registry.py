@@ -12,7 +12,17 @@ USER_CODE_BASE = 1000  # user hands travel as 1000 + a hash of their name: never
 
 
 def get_hand(hand_id: str | int) -> Hand:
-    """A GET-Zero hand by id ("1", "001", 1) or a user-added hand by name."""
+    """A GET-Zero hand by id ("1", "001", 1) or a user-added hand by name.
+
+    Args:
+        hand_id: a GET-Zero id 1-633 (str or int, zero-padded or not) or a user hand's name.
+
+    Returns:
+        The :class:`Hand`, built by rule (family) or read from ``$LEROBOT_GET_HOME/hands/<name>/``.
+
+    Raises:
+        HandError: an id outside 001-633, or no readable user hand of that name.
+    """
     key = str(hand_id).strip()
     if key.isdigit():
         if not 1 <= int(key) <= LAST_ID:
@@ -29,6 +39,12 @@ def hand_code(hand_id: str) -> int:
     A GET-Zero hand is its id (``"139"`` -> 139); a user hand is 1000 + a stable hash of its name below
     10^6, so the code is the same on every machine and exact in float32. A policy maps the code back
     to a hand through the family or the hand descriptions a dataset carries.
+
+    Args:
+        hand_id: a zero-padded GET-Zero id (``"139"``) or a user hand's name.
+
+    Returns:
+        The code, an int: 1-633 for the family, 1000-1,000,999 for user hands.
     """
     if hand_id.isdigit():
         return int(hand_id)
@@ -41,6 +57,12 @@ def hand_codes(hand_ids) -> dict[int, str]:
     A user hand's code is a hash of its name, so two names can collide (``h310`` and ``h1427`` both
     travel as 782159): a dataset or a policy's hand bank holding both could not tell their frames
     apart, so every place that maps codes back to hands goes through here.
+
+    Args:
+        hand_ids: an iterable of hand ids or names (a repeated id is fine).
+
+    Returns:
+        code -> hand id, one entry per distinct hand.
     """
     codes: dict[int, str] = {}
     for hand_id in hand_ids:

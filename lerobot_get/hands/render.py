@@ -15,8 +15,16 @@ from lerobot_get.hands.spec import Hand
 
 
 def render_hand(hand: Hand, q: np.ndarray | None = None, width: int = 640, height: int = 480) -> np.ndarray:
-    """RGB image (height, width, 3) of the hand at joint angles ``q`` (default: the zero, open pose),
-    seen from above."""
+    """An offscreen MuJoCo picture of the hand, seen from above (``MUJOCO_GL=egl`` on a CPU machine).
+
+    Args:
+        hand: the hand.
+        q: (n,) joint angles in rad in the order of ``hand.joints``; default the zero, open pose.
+        width, height: image size in pixels.
+
+    Returns:
+        (height, width, 3) uint8 RGB image.
+    """
     spec = build_spec(hand)
     spec.worldbody.add_light(pos=[0.0, -0.3, 1.2], dir=[0.0, 0.25, -1.0], diffuse=[0.8, 0.8, 0.8])
     spec.worldbody.add_light(pos=[0.3, 0.3, 1.0], dir=[-0.3, -0.3, -1.0], diffuse=[0.4, 0.4, 0.4])
@@ -41,6 +49,7 @@ def render_hand(hand: Hand, q: np.ndarray | None = None, width: int = 640, heigh
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
+    """Write an (height, width, 3) uint8 RGB image as PNG, atomically, creating the folder; returns ``path``."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()

@@ -92,12 +92,24 @@ def to_urdf(hand: Hand) -> yourdfpy.URDF:
 
 
 def urdf_text(hand: Hand) -> str:
+    """The hand's URDF (primitive geometry only, joints named by motor id), as XML text."""
     text = to_urdf(hand).write_xml_string()
     return text.decode() if isinstance(text, bytes) else text
 
 
 def load_urdf(text: str, source: str = "URDF") -> yourdfpy.URDF:
-    """Parse URDF text without meshes or a scene graph (a broken tree must not raise deep inside yourdfpy)."""
+    """Parse URDF text without meshes or a scene graph (a broken tree must not raise deep inside yourdfpy).
+
+    Args:
+        text: the URDF XML.
+        source: what to name in error messages (a file name).
+
+    Returns:
+        The yourdfpy model.
+
+    Raises:
+        HandError: the text is not a URDF yourdfpy can read.
+    """
     try:
         return yourdfpy.URDF.load(io.BytesIO(text.encode()), build_scene_graph=False, load_meshes=False,
                                   load_collision_meshes=False)

@@ -29,15 +29,28 @@ SPEC_FILE = "hand.json"
 
 
 def hands_dir() -> Path:
+    """Where user hands live: ``$LEROBOT_GET_HOME/hands`` (default ``~/.cache/lerobot_get/hands``)."""
     return user_home() / "hands"
 
 
 def user_hand_names() -> list[str]:
+    """The names of the user hands added on this machine (folders with a ``hand.json``), sorted."""
     root = hands_dir()
     return sorted(p.name for p in root.iterdir() if (p / SPEC_FILE).is_file()) if root.is_dir() else []
 
 
 def load_user_hand(name: str) -> Hand:
+    """A user hand added earlier with :func:`add_user_hand`.
+
+    Args:
+        name: the hand's name (lowercase letters, digits, '_' or '-').
+
+    Returns:
+        The :class:`Hand` read from ``hands_dir()/<name>/hand.json``.
+
+    Raises:
+        HandError: no such hand, or its ``hand.json`` is unreadable.
+    """
     path = hands_dir() / name / SPEC_FILE
     if not NAME_RE.match(name) or not path.is_file():
         known = user_hand_names()
@@ -57,6 +70,21 @@ def _finger_options(finger: str) -> list[list[str]]:
 
 
 def hand_from_yaml(data: dict, name: str, source: str) -> Hand:
+    """A hand from a YAML description relative to LEAP v1.
+
+    Args:
+        data: the parsed YAML: ``removed_joints`` (motor ids 0-15; each finger may lose exactly one of
+            GET-Zero's link sequences), ``extended_links`` (link names, each 1.5 cm longer), optional
+            ``name`` and ``description``.
+        name: the hand's id.
+        source: the file name, for error messages.
+
+    Returns:
+        The assembled :class:`Hand`.
+
+    Raises:
+        HandError: an unknown key, motor id or link, or a removal that leaves a gap in a finger.
+    """
     base = base_hand()
     unknown = set(data) - YAML_KEYS
     if unknown:
@@ -99,6 +127,20 @@ def _list(data: dict, key: str, source: str) -> list:
 
 
 def hand_from_urdf_text(text: str, name: str, source: str) -> Hand:
+    """A hand from a LEAP-derived URDF, its kinematics taken as written.
+
+    Args:
+        text: the URDF XML (links named like LEAP's, optionally ``_long``; revolute joints named by motor id,
+            each with ``<limit lower upper>`` in rad).
+        name: the hand's id.
+        source: the file name, for error messages.
+
+    Returns:
+        The :class:`Hand`.
+
+    Raises:
+        HandError: a joint that is not revolute or has no limits, or a hand that fails the spec's checks.
+    """
     from lerobot_get.hands.urdf import load_urdf
 
     robot = load_urdf(text, source).robot
@@ -122,7 +164,18 @@ def hand_from_urdf_text(text: str, name: str, source: str) -> Hand:
 
 
 def read_hand_file(path: str | Path, name: str | None = None) -> Hand:
-    """Validate a YAML or URDF hand description into a Hand (raises HandError, writes nothing)."""
+    """Validate a YAML or URDF hand description into a Hand (writes nothing).
+
+    Args:
+        path: a ``.yaml`` or ``.urdf`` file (a file starting with ``<`` is read as URDF).
+        name: the hand's id; default the YAML's ``name`` or the URDF file's stem, lowercased.
+
+    Returns:
+        The :class:`Hand`.
+
+    Raises:
+        HandError: unreadable file, invalid YAML or name, or an invalid description.
+    """
     path = Path(path)
     try:
         text = path.read_text()
@@ -152,6 +205,21 @@ def _check_name(name: str, source: str) -> None:
 
 
 def add_user_hand(path: str | Path, name: str | None = None, force: bool = False) -> tuple[Hand, Path]:
+    """Validate a hand description and install it for every command (``lerobot-get hand add``).
+
+    Args:
+        path: a YAML or LEAP-derived URDF file (see :func:`read_hand_file`).
+        name: the hand's id; default the description's.
+        force: replace a user hand of the same name.
+
+    Returns:
+        ``(hand, folder)``: the :class:`Hand` and ``hands_dir()/<name>/``, holding ``hand.json``,
+        ``<name>.urdf`` and ``<name>.xml``, written in one atomic step.
+
+    Raises:
+        HandError: an invalid description, a name that exists (without ``force``), or one whose hand code
+            another user hand already has.
+    """
     from lerobot_get.hands.mjcf import mjcf_text
     from lerobot_get.hands.urdf import urdf_text
 
