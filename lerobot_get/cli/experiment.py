@@ -124,6 +124,20 @@ def cmd_experiment_dagger(args) -> None:
     print(f"dagger.json and dagger.png in {config.out}")
 
 
+def cmd_experiment_teachers(args) -> None:
+    from lerobot_get.eval.teachers import teachers
+
+    result = teachers(args.dataset, args.out)
+    if args.json:
+        print(json.dumps(result))
+        return
+    summary = result["summary"]
+    print(f"experts' gaits on shared joints ({len(result['hands'])} hands): each hand against itself (two halves of "
+          f"its episodes) r = {summary['within_hand_mean']:.2f}, between hands r = {summary['across_hands_mean']:.2f} "
+          f"(quartiles {' '.join(f'{q:.2f}' for q in summary['across_hands_quartiles'])}); "
+          f"teachers.json and teachers.png in {args.out}")
+
+
 def add_parser(sub) -> None:
     experiment = sub.add_parser("experiment", help="the paper's experiments")
     xs = experiment.add_subparsers(dest="command", required=True)
@@ -181,6 +195,13 @@ def add_parser(sub) -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_experiment_zero_shot)
+
+    p = xs.add_parser("teachers", help="how alike the experts' gaits are: phase-binned actions correlated on the "
+                                       "joints two hands share, against each hand's own split-half")
+    p.add_argument("--dataset", required=True, help="demos of several hands (lerobot-get demos collect)")
+    p.add_argument("--out", required=True, help="teachers.json and teachers.png")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_experiment_teachers)
 
     p = xs.add_parser("dagger", help="a GET student distilled from the train experts, then DAgger rounds; every "
                                      "round scored, the round chosen on validation hands")

@@ -14,6 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from lerobot_get.conventions import FPS
 from lerobot_get.machine import cpu_flags, cpu_model
 
 
@@ -22,15 +23,13 @@ def _rate(control_steps: int, start: float) -> float:
 
 
 def bench_distill(policy: str | Path, hands: list[str], envs: int = 32, steps: int = 100, threads: int = 2,
-                  collect_hours: float = 400 / 20 / 3600, train_seconds: float = 10.0,
-                  experts: str | Path | None = None) -> dict:
+                  train_seconds: float = 10.0, experts: str | Path | None = None) -> dict:
     """The benchmark's result, in the shape ``docs/results/bench_distill_*.json`` keeps.
 
     Args:
         policy: a GET ``pretrained_model`` folder (the student that is scored and drives).
         hands: hand ids, scored together; collection uses those with an expert.
         envs, steps: envs per hand and control steps (20 Hz) for the simulator-only and scoring runs.
-        collect_hours: demo time per hand driven by the student (default: one 20 s episode per env).
         train_seconds: measuring time per training configuration.
     """
     from lerobot_get.datasets.collect import CollectConfig, collect
@@ -59,7 +58,8 @@ def bench_distill(policy: str | Path, hands: list[str], envs: int = 32, steps: i
 
     experts = Path(experts or SHIPPED_EXPERTS)
     driven = [h for h in family if (experts / h.id / "policy.pt").exists()]
-    config = CollectConfig(hours=collect_hours, num_envs=envs, threads=threads)
+    # one whole 20 s episode per env, every one written: what a DAgger round does, per hand
+    config = CollectConfig(hours=envs * CollectConfig.episode_steps / FPS / 3600, num_envs=envs, threads=threads)
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         summary = collect(driven, {h.id: experts / h.id / "policy.pt" for h in driven}, Path(tmp) / "demos", config,

@@ -100,3 +100,34 @@ def test_dagger_rounds_train_score_and_resume(demos, tmp_path):
 
     with pytest.raises(ValueError, match="other settings"):
         dagger(DaggerConfig(**{**vars(config), "steps": 3}), progress=False)
+
+
+def test_gaits_are_compared_on_shared_joints_by_phase():
+    import numpy as np
+
+    from lerobot_get.eval.teachers import PHASE_BINS, gait_correlation, gaits
+
+    phase = np.linspace(0, 8 * np.pi, 4000, endpoint=False)  # 4 periods, 2 episodes of 2000 frames
+    mask = np.zeros(16)
+    mask[:4] = 1
+    def frames(shift):
+        action = np.zeros((len(phase), 16))
+        action[:, :4] = np.sin(phase + shift)[:, None] + 0.3  # an offset: not part of the gait
+        return {"action": action, "observation.phase": np.stack([np.sin(phase), np.cos(phase)], 1),
+                "observation.joint_mask": np.tile(mask, (len(phase), 1)), "episode_index": np.repeat([0, 1], 2000)}
+    same, opposite = gaits(frames(0.0), np.array([0, 1])), gaits(frames(np.pi), np.array([0, 1]))
+    assert same[0].shape == (PHASE_BINS, 16) and same[1].sum() == 4
+    assert abs(same[0].mean(0)).max() < 1e-9  # centred per slot
+    assert gait_correlation(same, same) == pytest.approx(1.0)
+    assert gait_correlation(same, opposite) == pytest.approx(-1.0)
+
+
+def test_teachers_reads_the_demos_of_every_hand(demos, tmp_path, capsys):
+    root, _ = demos
+    assert main(["experiment", "teachers", "--dataset", str(root), "--out", str(tmp_path), "--json"]) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["hands"] == ["001", "009"]
+    matrix = result["across_hands"]
+    assert matrix[0][1] == matrix[1][0] and -1 <= matrix[0][1] <= 1  # symmetric correlations
+    assert matrix[0][0] == result["within_hand_split_half"]["001"]
+    assert (tmp_path / "teachers.png").stat().st_size > 0
