@@ -37,6 +37,18 @@ def write_atomic(path: Path, data: str | bytes) -> None:
         raise
 
 
+def folder_sha256(root: Path, metadata: tuple[str, ...] = ("meta",), listed: tuple[str, ...] = ("data",)) -> str:
+    """A folder's identity: the bytes of every file under ``metadata`` and the path and size of every file
+    under ``listed`` (a dataset's parquet data is named by its metadata, and hashing gigabytes is slow)."""
+    digest = hashlib.sha256()
+    for sub, full in [(s, True) for s in metadata] + [(s, False) for s in listed]:
+        for path in sorted(p for p in (root / sub).rglob("*") if p.is_file()):
+            digest.update(f"{path.relative_to(root)}\0{path.stat().st_size}\0".encode())
+            if full:
+                digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def file_sha256(path: Path) -> str:
     """Hex SHA-256 of a file's bytes: which weights a dataset or a kept score was made with."""
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()

@@ -113,8 +113,12 @@ class ExperimentConfig:
             raise ValueError(f"hours must be > 0 per train hand, got {list(self.hours)}")
 
     def training(self) -> dict:
-        """What a run's checkpoint depends on (a folder trained otherwise is refused, not mixed in)."""
-        return {"dataset": str(Path(self.dataset).resolve()), "preset": self.preset, "steps": self.steps,
+        """What a run's checkpoint depends on (a folder trained otherwise is refused, not mixed in): the
+        dataset by its path and its content, so a dataset replaced under the same path is not reused."""
+        from lerobot_get.files import folder_sha256
+
+        return {"dataset": str(Path(self.dataset).resolve()), "dataset_sha256": folder_sha256(Path(self.dataset)),
+                "preset": self.preset, "steps": self.steps,
                 "batch_size": self.batch_size, "lr": self.lr} | ({"policy_args": list(self.policy_args)}
                                                                  if self.policy_args else {})
 
@@ -200,7 +204,10 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
                 | ({"init": str(init)} if init is not None else {}))
     run = _read_json(folder / "run.json")
     if run is not None and run["settings"] != settings:
-        raise ExperimentError(f"{folder} was trained with other settings ({run['settings']}); use another --out")
+        before = run["settings"]
+        changed = sorted(k for k in settings.keys() | before.keys() if before.get(k) != settings.get(k))
+        raise ExperimentError(f"{folder} was trained with other settings ({', '.join(changed)} differ: e.g. the "
+                              f"dataset was replaced); use another --out")
     train = folder / "train"
     final = train / "checkpoints" / get_step_identifier(config.steps, config.steps) / "pretrained_model"
     if run is not None and run.get("finished") and (final / "model.safetensors").exists():

@@ -314,3 +314,22 @@ def test_hands_scored_together_score_as_they_do_alone(trained_get, primed_grasps
         assert a["hand"] == b["hand"] and abs(a["deg_per_s"] - b["deg_per_s"]) <= 0.05, (a, b)
         one_drop = 60 / (protocol["envs"] * protocol["steps"] / 20)  # drops/min of a single drop
         assert abs(a["drops_per_min"] - b["drops_per_min"]) <= one_drop
+
+
+def test_a_dataset_replaced_under_the_same_path_is_not_reused(demos, tmp_path):
+    import shutil
+
+    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, train_run
+
+    root = tmp_path / "demos"
+    shutil.copytree(demos[0], root)
+    config = ExperimentConfig(dataset=str(root), out=str(tmp_path / "out"), steps=2, batch_size=8, save_freq=1)
+    folder = tmp_path / "out" / "GET" / "seed0"
+    folder.mkdir(parents=True)
+    settings = config.training() | {"row": "GET", "seed": 0, "hands": ["001", "009"]}
+    (folder / "run.json").write_text(json.dumps({"settings": settings, "train_s": 1.0, "finished": False}))
+    info = root / "meta" / "info.json"
+    info.write_text(info.read_text() + "\n")  # the same path, other content
+    assert config.training()["dataset_sha256"] != settings["dataset_sha256"]
+    with pytest.raises(ExperimentError, match=r"other settings \(dataset_sha256 differ"):
+        train_run(config, "GET", 0, folder, ["001", "009"], None)
