@@ -134,7 +134,8 @@ def cmd_experiment_teachers(args) -> None:
     summary = result["summary"]
     print(f"experts' gaits on shared joints ({len(result['hands'])} hands): each hand against itself (two halves of "
           f"its episodes) r = {summary['within_hand_mean']:.2f}, between hands r = {summary['across_hands_mean']:.2f} "
-          f"(quartiles {' '.join(f'{q:.2f}' for q in summary['across_hands_quartiles'])}); "
+          f"(quartiles {' '.join(f'{q:.2f}' for q in summary['across_hands_quartiles'])}; same warm-start lineage "
+          f"{summary['same_lineage_mean']}, other lineages {summary['other_lineage_mean']}); "
           f"teachers.json and teachers.png in {args.out}")
 
 

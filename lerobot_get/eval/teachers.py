@@ -6,6 +6,8 @@ compared on the slots (motor ids) both have: the correlation of their gaits over
 The ceiling is each hand against itself: its episodes split in two halves (even / odd episodes), the
 two halves' gaits correlated the same way. If across-hand correlations sit far below the within-hand
 ones, the experts walk differently and a student has to infer each hand's gait from its graph alone.
+Hands are also grouped by lineage: the from-scratch expert their warm starts (``--warm-start``) lead
+back to, since a warm-started expert may keep its source's gait.
 """
 
 from __future__ import annotations
@@ -60,6 +62,17 @@ def gait_correlation(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.n
     return float(np.corrcoef(x, y)[0, 1])
 
 
+def lineage(experts: list[dict]) -> dict[str, str]:
+    """hand -> the from-scratch expert its chain of warm starts leads back to (``list_experts`` rows)."""
+    source = {e["hand"]: e["warm_start"] for e in experts}
+
+    def root(hand: str, seen: frozenset = frozenset()) -> str:
+        parent = source.get(hand)
+        return hand if parent is None or parent == hand or hand in seen else root(parent, seen | {hand})
+
+    return {hand: root(hand) for hand in source}
+
+
 def teachers(dataset: str | Path, out: str | Path) -> dict:
     """Gait correlations between every pair of hands of ``dataset`` and each hand's split-half ceiling;
     writes teachers.json and teachers.png (the matrix, the ceiling on its diagonal) in ``out``."""
@@ -75,12 +88,23 @@ def teachers(dataset: str | Path, out: str | Path) -> dict:
         ceiling[hand] = gait_correlation(gaits(frames, episodes[::2]), gaits(frames, episodes[1::2]))
     matrix = np.array([[ceiling[a] if a == b else gait_correlation(whole[a], whole[b]) for b in hands] for a in hands])
     across = matrix[~np.eye(len(hands), dtype=bool)]
+    from lerobot_get.experts.policy import list_experts
+
+    roots = lineage(list_experts())
+    pairs = [(i, j) for i in range(len(hands)) for j in range(i + 1, len(hands))]
+    same = [matrix[i, j] for i, j in pairs if roots.get(hands[i], hands[i]) == roots.get(hands[j], hands[j])]
+    other = [matrix[i, j] for i, j in pairs if roots.get(hands[i], hands[i]) != roots.get(hands[j], hands[j])]
     result = {"dataset": str(root), "hands": hands, "phase_bins": PHASE_BINS,
               "within_hand_split_half": {h: round(v, 3) for h, v in ceiling.items()},
               "across_hands": [[round(float(v), 3) for v in row] for row in matrix],
               "summary": {"within_hand_mean": round(float(np.mean(list(ceiling.values()))), 3),
                           "across_hands_mean": round(float(across.mean()), 3),
-                          "across_hands_quartiles": [round(float(q), 3) for q in np.percentile(across, [25, 50, 75])]},
+                          "across_hands_quartiles": [round(float(q), 3) for q in np.percentile(across, [25, 50, 75])],
+                          "same_lineage_mean": round(float(np.mean(same)), 3) if same else None,
+                          "same_lineage_pairs": len(same),
+                          "other_lineage_mean": round(float(np.mean(other)), 3) if other else None,
+                          "other_lineage_pairs": len(other)},
+              "lineage": {h: roots.get(h, h) for h in hands},
               "command": f"lerobot-get experiment teachers --dataset {root} --out {out}"}
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "teachers.json", json.dumps(result, indent=1))

@@ -131,3 +131,11 @@ def test_teachers_reads_the_demos_of_every_hand(demos, tmp_path, capsys):
     assert matrix[0][1] == matrix[1][0] and -1 <= matrix[0][1] <= 1  # symmetric correlations
     assert matrix[0][0] == result["within_hand_split_half"]["001"]
     assert (tmp_path / "teachers.png").stat().st_size > 0
+
+
+def test_lineage_follows_warm_starts_back_to_a_from_scratch_expert():
+    from lerobot_get.eval.teachers import lineage
+
+    rows = [{"hand": "a", "warm_start": None}, {"hand": "b", "warm_start": "a"}, {"hand": "c", "warm_start": "b"},
+            {"hand": "d", "warm_start": "d"}, {"hand": "e", "warm_start": "f"}]  # d: a continuation of itself
+    assert lineage(rows) == {"a": "a", "b": "a", "c": "a", "d": "d", "e": "f"}
