@@ -19,12 +19,14 @@ Per episode, frame ``t`` (``frame_index``):
 - ``observation.joint_mask``, ``observation.hand_index``: the hand's, given by ``--hand`` (a robot
   recording does not say which variant it was).
 
-Cameras and other features of the recording are not carried (the demo schema has none).
+Cameras (``observation.images.*``, video or image) and other features of the recording are not carried (the
+demo schema has none); the camera streams left behind are named in one line on stderr and in ``dropped_cameras``.
 """
 
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -147,8 +149,9 @@ def import_robot_dataset(source: str, hand: Hand, out: str | Path, repo_id: str 
         repo_id: its Hub name (default ``local/<out name>``).
 
     Returns:
-        :func:`~lerobot_get.datasets.embodiments.demo_info` of the new dataset, plus ``source`` and
-        ``saturated``: the share of action values clipped to [-1, 1] (moves faster than 1/24 rad a frame).
+        :func:`~lerobot_get.datasets.embodiments.demo_info` of the new dataset, plus ``source``,
+        ``saturated``: the share of action values clipped to [-1, 1] (moves faster than 1/24 rad a frame),
+        and ``dropped_cameras``: the recording's camera features, not carried.
     """
     from lerobot_get.datasets.collect import write_part
     from lerobot_get.datasets.embodiments import demo_info
@@ -160,4 +163,15 @@ def import_robot_dataset(source: str, hand: Hand, out: str | Path, repo_id: str 
     episodes = robot_episodes(root, hand)
     write_part(out, repo_id or f"local/{out.name}", [hand] * len(episodes), episodes)
     values = np.concatenate([e["action"][:, slot_index(hand)] for e in episodes])
-    return demo_info(out) | {"source": str(root), "saturated": round(float(np.mean(np.abs(values) >= 1.0)), 4)}
+    cameras = camera_features(root)
+    if cameras:
+        print(f"lerobot-get: note: camera streams {', '.join(cameras)} of {root} are not carried (the demo schema "
+              "has joints only)", file=sys.stderr)
+    return demo_info(out) | {"source": str(root), "saturated": round(float(np.mean(np.abs(values) >= 1.0)), 4),
+                             "dropped_cameras": cameras}
+
+
+def camera_features(root: Path) -> list[str]:
+    """The recording's camera features (dtype video or image), in its ``meta/info.json`` order."""
+    features = json.loads((root / "meta" / "info.json").read_text()).get("features", {})
+    return [k for k, f in features.items() if f.get("dtype") in ("video", "image")]

@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
+from lerobot.cameras import CameraConfig
 from lerobot.motors.dynamixel.tables import X_SERIES_BAUDRATE_TABLE
 from lerobot.robots.config import RobotConfig
 
 from lerobot_get.conventions import FPS
+from lerobot_get.errors import RobotError
 from lerobot_get.robots.motors import LEAP_BAUDRATE
+from lerobot_get.robots.twin_camera import TWIN_CAMERA
 
 
 @RobotConfig.register_subclass("leap_hand")
@@ -35,8 +38,13 @@ class LeapHandConfig(RobotConfig):
     # The loop's rate (--fps / --dataset.fps) must be this; GET and its demos assume 20 Hz. Set it to run at
     # another rate on purpose (lerobot_get.robots.control_rate measures the loop).
     control_rate_hz: float = FPS
+    # name -> LeRobot camera config, read each frame into observation <name> (height, width, 3), which
+    # lerobot-record stores as observation.images.<name> (video). The real hand: opencv / intelrealsense; the
+    # twin: leap_twin (a render of the MuJoCo scene), e.g. '{scene: {type: leap_twin, width: 320, height: 240}}'.
+    cameras: dict[str, CameraConfig] = field(default_factory=dict)
 
     def __post_init__(self):
+        self._check_cameras()  # before LeRobot's own check, which names no camera
         super().__post_init__()
         if self.backend not in ("real", "sim"):
             raise ValueError(f"robot.backend must be 'real' or 'sim', got {self.backend!r}")
@@ -54,6 +62,21 @@ class LeapHandConfig(RobotConfig):
             raise ValueError(f"robot.max_relative_target must be in (0, pi] rad, got {self.max_relative_target}")
         if self.control_rate_hz <= 0:
             raise ValueError(f"robot.control_rate_hz must be > 0 Hz, got {self.control_rate_hz}")
+
+    def _check_cameras(self) -> None:
+        """Each camera has its frame size (the dataset's image shape) and rate, and fits the backend."""
+        for name, camera in self.cameras.items():
+            if not isinstance(camera, CameraConfig):
+                raise RobotError(f"robot.cameras.{name} must be a camera config with a type (opencv, intelrealsense, "
+                                 f"{TWIN_CAMERA}, ...), got {camera!r}")
+            settings = (camera.width, camera.height, camera.fps)
+            if not all(isinstance(n, int) and not isinstance(n, bool) and n > 0 for n in settings):
+                raise RobotError(f"robot.cameras.{name} ({camera.type}) needs width and height in pixels (the "
+                                 f"recorded frame size) and fps, got width={camera.width} height={camera.height} "
+                                 f"fps={camera.fps}")
+            if camera.type == TWIN_CAMERA and self.backend != "sim":
+                raise RobotError(f"robot.cameras.{name} is a {TWIN_CAMERA} camera, a render of the MuJoCo twin: it "
+                                 "needs --robot.backend=sim (on the real hand use opencv or intelrealsense)")
 
     def _check_motor_ranges(self) -> None:
         """Every motor setting inside the XC330-M288-T's datasheet range, refused before any packet is sent."""

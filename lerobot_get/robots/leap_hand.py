@@ -10,6 +10,8 @@ disconnect, or the process ending while connected: torque off (the hand goes lim
 packet no reply can block, then the port closed.
 A connected hand attaches itself to GET's processors, so a checkpoint run by ``lerobot-rollout``
 knows which variant it drives.
+Cameras (``--robot.cameras``, LeRobot's camera configs) are read with the joints each frame into
+``<name>`` (height, width, 3); on the twin a ``leap_twin`` camera renders its scene.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import math
 
 import numpy as np
 from dynamixel_sdk import BROADCAST_ID
+from lerobot.cameras import make_cameras_from_configs
 from lerobot.motors.dynamixel import OperatingMode
 from lerobot.motors.dynamixel.tables import X_SERIES_CONTROL_TABLE
 from lerobot.robots.robot import Robot
@@ -34,6 +37,7 @@ from lerobot_get.robots.config_leap_hand import LeapHandConfig
 from lerobot_get.robots.control_rate import ControlRateGuard
 from lerobot_get.robots.motor_setup import setup_hand_motors
 from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
+from lerobot_get.robots.twin_camera import LeapTwinCamera
 from lerobot_get.session import attach_hand, detach_hand
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
@@ -90,13 +94,18 @@ class LeapHand(Robot):
         self._steps = 0
         self._high_current: dict[str, int] = {}
         self.control_rate = ControlRateGuard(config.control_rate_hz, "--robot.control_rate_hz")
-        self.cameras: dict = {}  # none yet; lerobot-record sizes its image writers by them
+        try:  # LeRobot's factory; it opens nothing yet
+            self.cameras = make_cameras_from_configs(config.cameras)
+        except Exception as e:  # a camera library that is not installed (pyrealsense2), a bad setting
+            raise RobotError(f"robot.cameras: cannot make the cameras ({type(e).__name__}: "
+                             f"{(str(e).splitlines() or [''])[0]})") from None
 
     # --- LeRobot's interface ----------------------------------------------------------------
     @property
     def observation_features(self) -> dict:
         reads = ["pos"] + ["vel"] * self.config.read_velocity + ["current"] * self.config.read_current
-        return {f"{j}.{r}": float for r in reads for j in self.joints}  # every .pos first: GET reads them in order
+        joints = {f"{j}.{r}": float for r in reads for j in self.joints}  # every .pos first: GET reads them in order
+        return joints | {name: (cam.height, cam.width, 3) for name, cam in self.cameras.items()}
 
     @property
     def action_features(self) -> dict:
@@ -104,7 +113,8 @@ class LeapHand(Robot):
 
     @property
     def is_connected(self) -> bool:
-        return self.twin is not None if self.bus is None else self.bus.is_connected
+        hand = self.twin is not None if self.bus is None else self.bus.is_connected
+        return hand and all(cam.is_connected for cam in self.cameras.values())
 
     @property
     def is_calibrated(self) -> bool:
@@ -117,8 +127,26 @@ class LeapHand(Robot):
             config = TaskConfig(physics=self.config.physics, randomization=Randomization(enabled=False, pushes=False))
             self.twin = CubeRotation(self.hand, load_grasps(self.hand, self.config.physics, threads=1, progress=False),
                                      1, config, threads=1, auto_reset=False)
+            for cam in self.cameras.values():
+                if isinstance(cam, LeapTwinCamera):
+                    cam.attach(self.twin)
+            try:
+                self._connect_cameras()
+            except BaseException:
+                self.twin.close()
+                self.twin = None
+                raise
             attach_hand(self.hand)
             return
+        self._connect_cameras()  # before the bus: a camera that fails leaves the motors untouched
+        try:
+            self._connect_bus(calibrate)
+        except BaseException:
+            self._disconnect_cameras()
+            raise
+        attach_hand(self.hand)
+
+    def _connect_bus(self, calibrate: bool) -> None:
         self.bus.connect()  # pings every motor the hand has, at its baud rate; a missing one is named
         self._steps, self._high_current = 0, {}
         atexit.register(self._go_limp)  # however the process ends (a caller's error, a second Ctrl-C): limp
@@ -134,7 +162,26 @@ class LeapHand(Robot):
             elif calibrate:
                 self.calibrate()
             self.configure()
-        attach_hand(self.hand)
+
+    def _connect_cameras(self) -> None:
+        """Each camera connected, or all of them closed again and a one-line error naming the one that failed."""
+        for name, cam in self.cameras.items():
+            try:
+                cam.connect()
+            except BaseException as e:
+                self._disconnect_cameras()
+                if not isinstance(e, Exception) or isinstance(e, RobotError):
+                    raise
+                raise RobotError(f"robot.cameras.{name} ({self.config.cameras[name].type}) cannot connect: "
+                                 f"{type(e).__name__}: {' '.join(str(e).split())}") from None
+
+    def _disconnect_cameras(self) -> None:
+        for name, cam in self.cameras.items():
+            if cam.is_connected:
+                try:
+                    cam.disconnect()
+                except Exception as e:
+                    logger.warning(f"leap_hand {self.hand.id}: camera {name} did not disconnect cleanly ({e})")
 
     def _load_calibration(self, fpath=None) -> None:
         """LeRobot's loader; a file it cannot parse is a one-line RobotError, not a draccus traceback."""
@@ -210,7 +257,7 @@ class LeapHand(Robot):
             obs = {f"{j}.pos": float(q) for j, q in zip(self.joints, self.twin.q[0], strict=True)}
             if cfg.read_velocity:
                 obs |= {f"{j}.vel": float(v) for j, v in zip(self.joints, self.twin.qd[0], strict=True)}
-            return obs
+            return obs | self._images()
         with self._limp_on_error():
             obs = {f"{j}.pos": q for j, q in self._present().items()}
             if cfg.read_velocity:
@@ -222,7 +269,11 @@ class LeapHand(Robot):
             if self._steps % cfg.health_every == 0:
                 self._check_health()
             self._steps += 1
-        return obs
+        return obs | self._images()
+
+    def _images(self) -> dict[str, np.ndarray]:
+        """Each camera's newest frame (height, width, 3), LeRobot's ``read_latest``."""
+        return {name: cam.read_latest() for name, cam in self.cameras.items()}
 
     def send_action(self, action: dict[str, float]) -> dict[str, float]:
         goal = self._checked(action)
@@ -243,6 +294,7 @@ class LeapHand(Robot):
         return {f"{j}.pos": float(goal[j]) if to_ticks(goal[j]) == ticks[j] else to_rad(ticks[j]) for j in self.joints}
 
     def disconnect(self) -> None:
+        self._disconnect_cameras()
         if self.bus is None:
             detach_hand(self.hand)
             if self.twin is not None:

@@ -1,0 +1,101 @@
+"""``type: leap_twin``: a camera of the LEAP hand's MuJoCo twin, for ``--robot.backend=sim``.
+
+A LeRobot camera (:class:`lerobot.cameras.Camera`) whose frames are offscreen renders of the twin's scene
+(:class:`~lerobot_get.sim.render.TaskRenderer`: the hand, the cube, a light backdrop), so recordings of the
+twin carry video like those of the real hand with an OpenCV or RealSense camera::
+
+    --robot.backend=sim --robot.cameras='{scene: {type: leap_twin, width: 320, height: 240}}'
+
+Each read renders the twin as it is at that moment (the twin moves only when the robot is sent an action),
+so ``read``, ``async_read`` and ``read_latest`` are the same call. The robot attaches its twin before it
+connects the camera; the camera renders nothing else.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+from lerobot.cameras import Camera, CameraConfig
+
+from lerobot_get.conventions import FPS
+from lerobot_get.errors import RobotError
+
+TWIN_CAMERA = "leap_twin"
+
+
+@CameraConfig.register_subclass(TWIN_CAMERA)
+@dataclass(kw_only=True)
+class LeapTwinCameraConfig(CameraConfig):
+    fps: int | None = FPS     # a frame is rendered at each read, whatever the loop's rate; LeRobot asks for one
+    width: int | None = 640
+    height: int | None = 480
+    distance: float = 0.33    # m from the point looked at (above the palm)
+    azimuth: float = 150.0    # degrees around the vertical axis
+    elevation: float = -40.0  # degrees; negative looks down on the hand
+    # Shadows cost a 4096-px shadow map a frame: ~0.1 s on a CPU renderer (llvmpipe), past a 20 Hz loop's
+    # 50 ms; without them a frame takes ~12 ms there. On a GPU (MUJOCO_GL=egl with a driver) either is quick.
+    shadows: bool = False
+
+
+class LeapTwinCamera(Camera):
+    """RGB frames (height, width, 3) uint8 of the twin of a connected ``LeapHand(backend="sim")``."""
+
+    def __init__(self, config: LeapTwinCameraConfig):
+        super().__init__(config)
+        self.config = config
+        self.task = None
+        self.renderer = None
+
+    def __str__(self) -> str:
+        return f"LeapTwinCamera({self.width}x{self.height})"
+
+    def attach(self, task) -> None:
+        """The twin to render (a :class:`~lerobot_get.sim.task.CubeRotation`; env 0 is drawn)."""
+        self.task = task
+
+    @property
+    def is_connected(self) -> bool:
+        return self.renderer is not None
+
+    @staticmethod
+    def find_cameras() -> list[dict[str, Any]]:
+        return []  # nothing to find: it exists with the twin
+
+    def connect(self, warmup: bool = True) -> None:
+        from lerobot_get.sim.render import TaskRenderer
+
+        if self.task is None:
+            raise RobotError(f"{self}: a {TWIN_CAMERA} camera renders the LEAP hand's twin; give it in --robot.cameras "
+                             "of --robot.type=leap_hand --robot.backend=sim")
+        try:
+            renderer = TaskRenderer(self.task, 0, self.width, self.height)
+        except Exception as e:  # no offscreen OpenGL (MUJOCO_GL), a frame larger than the driver allows
+            raise RobotError(f"{self}: MuJoCo cannot render offscreen ({type(e).__name__}: "
+                             f"{(str(e).splitlines() or [''])[0]}); set MUJOCO_GL=egl (GPU) or osmesa (CPU)") from None
+        cfg = self.config
+        renderer.camera.distance, renderer.camera.azimuth, renderer.camera.elevation = (cfg.distance, cfg.azimuth,
+                                                                                       cfg.elevation)
+        renderer.renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = cfg.shadows
+        self.renderer = renderer
+        if warmup:
+            self.read()
+
+    def read(self) -> np.ndarray:
+        if self.renderer is None:
+            raise RobotError(f"{self} is not connected")
+        return self.renderer()
+
+    def async_read(self, timeout_ms: float = 200) -> np.ndarray:
+        return self.read()
+
+    def read_latest(self, max_age_ms: int = 500) -> np.ndarray:
+        return self.read()
+
+    def disconnect(self) -> None:
+        if self.renderer is not None:
+            self.renderer.close()
+            self.renderer = None
+        self.task = None
