@@ -94,11 +94,13 @@ class LeapHand(Robot):
         self._steps = 0
         self._high_current: dict[str, int] = {}
         self.control_rate = ControlRateGuard(config.control_rate_hz, "--robot.control_rate_hz")
-        try:  # LeRobot's factory; it opens nothing yet
-            self.cameras = make_cameras_from_configs(config.cameras)
-        except Exception as e:  # a camera library that is not installed (pyrealsense2), a bad setting
-            raise RobotError(f"robot.cameras: cannot make the cameras ({type(e).__name__}: "
-                             f"{(str(e).splitlines() or [''])[0]})") from None
+        self.cameras = {}
+        for name, camera in config.cameras.items():  # LeRobot's factory, one at a time to name a failing one
+            try:  # it opens nothing yet
+                self.cameras |= make_cameras_from_configs({name: camera})
+            except Exception as e:  # a camera library that is not installed (pyrealsense2), a bad setting
+                raise RobotError(f"robot.cameras.{name} ({camera.type}) cannot be made: {type(e).__name__}: "
+                                 f"{' '.join(str(e).split())}") from None
 
     # --- LeRobot's interface ----------------------------------------------------------------
     @property

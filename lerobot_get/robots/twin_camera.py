@@ -30,13 +30,13 @@ TWIN_CAMERA = "leap_twin"
 @dataclass(kw_only=True)
 class LeapTwinCameraConfig(CameraConfig):
     fps: int | None = FPS     # a frame is rendered at each read, whatever the loop's rate; LeRobot asks for one
-    width: int | None = 640
-    height: int | None = 480
+    # On a CPU renderer (Mesa's llvmpipe) 320x240 takes ~28 ms a frame, 640x480 ~67 ms: past a 20 Hz loop's 50 ms.
+    width: int | None = 320
+    height: int | None = 240
     distance: float = 0.33    # m from the point looked at (above the palm)
     azimuth: float = 150.0    # degrees around the vertical axis
     elevation: float = -40.0  # degrees; negative looks down on the hand
-    # Shadows cost a 4096-px shadow map a frame: ~0.1 s on a CPU renderer (llvmpipe), past a 20 Hz loop's
-    # 50 ms; without them a frame takes ~12 ms there. On a GPU (MUJOCO_GL=egl with a driver) either is quick.
+    # Shadows cost a 4096-px shadow map a frame: ~0.1 s more on a CPU renderer. On a GPU either is quick.
     shadows: bool = False
 
 
@@ -74,7 +74,7 @@ class LeapTwinCamera(Camera):
             renderer = TaskRenderer(self.task, 0, self.width, self.height)
         except Exception as e:  # no offscreen OpenGL (MUJOCO_GL), a frame larger than the driver allows
             raise RobotError(f"{self}: MuJoCo cannot render offscreen ({type(e).__name__}: "
-                             f"{(str(e).splitlines() or [''])[0]}); set MUJOCO_GL=egl (GPU) or osmesa (CPU)") from None
+                             f"{(str(e).splitlines() or [''])[0]}); set MUJOCO_GL=egl (or osmesa)") from None
         cfg = self.config
         renderer.camera.distance, renderer.camera.azimuth, renderer.camera.elevation = (cfg.distance, cfg.azimuth,
                                                                                        cfg.elevation)

@@ -2,6 +2,7 @@
 the real (emulated) hand, and camera configs that cannot work refused in one line."""
 
 import math
+import os
 import re
 import struct
 import subprocess
@@ -147,7 +148,7 @@ def test_the_real_hand_reads_its_cameras_with_the_joints_and_a_failing_one_leave
     ("real", LeapTwinCameraConfig(), r"robot.cameras.cam is a leap_twin camera, a render of the MuJoCo twin: it needs "
                                      r"--robot.backend=sim \(on the real hand use opencv or intelrealsense\)"),
     ("sim", LeapTwinCameraConfig(width=0), r"robot.cameras.cam \(leap_twin\) needs width and height in pixels \(the "
-                                           r"recorded frame size\) and fps, got width=0 height=480 fps=20"),
+                                           r"recorded frame size\) and fps, got width=0 height=240 fps=20"),
     ("real", OpenCVCameraConfig(index_or_path=0, width=640, height=480), r"robot.cameras.cam \(opencv\) needs .* "
                                                                          r"got width=640 height=480 fps=None"),
     ("sim", {"type": "opencv"}, r"robot.cameras.cam must be a camera config with a type"),
@@ -155,6 +156,21 @@ def test_the_real_hand_reads_its_cameras_with_the_joints_and_a_failing_one_leave
 def test_camera_configs_that_cannot_work_are_refused_in_one_line(backend, camera, message):
     with pytest.raises(RobotError, match=message) as e:
         LeapHandConfig(backend=backend, port="/dev/ttyUSB0", hand="139", cameras={"cam": camera})
+    assert "\n" not in str(e.value)
+
+
+def test_a_camera_library_that_is_missing_is_named_in_one_line():
+    pytest.importorskip("lerobot.cameras.realsense")
+    from lerobot.cameras.realsense import RealSenseCameraConfig
+    from lerobot.utils.import_utils import _pyrealsense2_available
+
+    if _pyrealsense2_available:
+        pytest.skip("pyrealsense2 is installed here")
+    config = LeapHandConfig(port="/dev/ttyUSB0", hand="139", cameras={
+        "top": RealSenseCameraConfig(serial_number_or_name="123", width=640, height=480, fps=30)})
+    with pytest.raises(RobotError, match=r"^robot.cameras.top \(intelrealsense\) cannot be made: ImportError: "
+                                         r"'pyrealsense2' is required but not installed") as e:
+        LeapHand(config)
     assert "\n" not in str(e.value)
 
 
@@ -183,3 +199,42 @@ def test_lerobot_record_refuses_a_bad_camera_in_one_line(tmp_path):
     assert errors and "is a leap_twin camera" in errors[-1] and "--robot.backend=sim" in errors[-1], \
         (result.stdout + result.stderr)[-3000:]
     assert not (tmp_path / "x").exists()
+
+
+@pytest.mark.slow
+def test_lerobot_rollout_of_get_on_the_twin_records_its_camera(cached_grasps, tmp_path):
+    """GET takes the joints; the camera frame rides along into the rollout dataset's video."""
+    from lerobot.datasets import LeRobotDataset
+
+    cached_grasps("139")
+    root = tmp_path / "rollout"
+    result = run_lerobot(
+        "lerobot-rollout", "--robot.type=leap_hand", "--robot.backend=sim", "--robot.hand=139",
+        "--robot.cameras={scene: {type: leap_twin, width: 96, height: 64}}",
+        f"--policy.path={Path(__file__).resolve().parents[2] / 'checkpoints' / 'policies' / 'get'}", "--device=cpu",
+        "--fps=20", "--duration=3", "--play_sounds=false", "--return_to_initial_position=false",
+        "--strategy.type=episodic", "--dataset.repo_id=local/rollout_cam", f"--dataset.root={root}",
+        "--dataset.single_task=rotate", "--dataset.fps=20", "--dataset.push_to_hub=false",
+        "--dataset.episode_time_s=1.5", "--dataset.num_episodes=1", "--dataset.reset_time_s=0", cwd=tmp_path)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
+    dataset = LeRobotDataset("local/rollout_cam", root=root)
+    assert tuple(dataset.features["observation.images.scene"]["shape"]) == (64, 96, 3) and dataset.num_frames >= 10
+    assert dataset[dataset.num_frames - 1]["observation.images.scene"].shape == (3, 64, 96)
+
+
+def test_without_offscreen_opengl_the_twin_camera_says_what_to_set(cached_grasps):
+    cached_grasps("139")
+    script = ("from lerobot_get.robots import LeapHand, LeapHandConfig, LeapTwinCameraConfig\n"
+              "robot = LeapHand(LeapHandConfig(backend='sim', hand='139', cameras={'scene': "
+              "LeapTwinCameraConfig(width=64, height=48)}))\n"
+              "try:\n    robot.connect()\n"
+              "except Exception as e:\n    print(type(e).__name__, '|', e, '|', robot.twin)\n")
+    # A display that is not there (lerobot_get picks EGL itself only when DISPLAY is unset): MuJoCo tries GLFW.
+    env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")} | {"DISPLAY": ":987"}
+    result = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300,
+                            check=False)
+    assert result.stdout.count(" | ") == 2, result.stdout + result.stderr[-2000:]
+    kind, message, twin = result.stdout.strip().split(" | ")
+    assert kind == "RobotError" and twin == "None", result.stdout + result.stderr[-2000:]
+    assert message.startswith("LeapTwinCamera(64x48): MuJoCo cannot render offscreen (")
+    assert message.endswith("set MUJOCO_GL=egl (or osmesa)") and "\n" not in message
