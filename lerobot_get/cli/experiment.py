@@ -206,9 +206,9 @@ def add_parser(sub) -> None:
 
     p = xs.add_parser("dagger", help="a GET student distilled from the train experts, then DAgger rounds; every "
                                      "round scored, the round chosen on validation hands")
-    start = p.add_mutually_exclusive_group(required=True)
-    start.add_argument("--dataset", help="demos of the train hands to train round 0 on (lerobot-get demos collect)")
-    start.add_argument("--student", help="or a trained pretrained_model folder as round 0")
+    p.add_argument("--dataset", required=True,
+                   help="demos of the train hands (lerobot-get demos collect): round 0's data, every aggregate's base")
+    p.add_argument("--student", help="a pretrained_model trained on --dataset as round 0 (default: train it)")
     p.add_argument("--out", required=True, help="rounds, checkpoints, dagger.json/png; resumable (rerun to resume)")
     p.add_argument("--split-set", help="train and validation hands, reported categories (default paper)")
     p.add_argument("--hands", nargs="+", help="train hands (default: the split set's)")

@@ -6,7 +6,8 @@ only, on the test categories. Layout of ``out``::
 
     dagger.json, dagger.png       per round: validation and reported scores, the training hands' score
                                   while the student drove them, wall times; ``selected``: the chosen round
-    round0/                       the starting student: ``student`` given, or trained on ``dataset``
+    round0/                       the starting student: ``student`` given, or trained on ``dataset``; either
+                                  way ``dataset`` is the base every round's aggregate grows from
     round<r>/demos/               round r's data (the round r-1 student drives, the experts label)
     round<r>/aggregate/           the data so far (round r-1's aggregate + round r's demos)
     round<r>/train/               lerobot-train's output_dir (fine-tune of round r-1's student)
@@ -46,8 +47,8 @@ class DaggerConfig:
     """One DAgger run: its hands, its budget per round, the scoring protocol."""
 
     out: str
-    dataset: str | None = None           # demos of the train hands for round 0 (lerobot-get demos collect)
-    student: str | None = None           # or a trained pretrained_model to start from instead
+    dataset: str                         # demos of the train hands: round 0's data, every aggregate's base
+    student: str | None = None           # a pretrained_model trained on them as round 0 (default: train it here)
     split_set: str = "paper"             # train and validation hands, and the reported categories
     hands: tuple[str, ...] = ()          # train hands (default: the split set's); never a validation hand
     experts: str = str(SHIPPED_EXPERTS)  # <hand>/policy.pt that label every frame
@@ -69,8 +70,6 @@ class DaggerConfig:
 
     def __post_init__(self):
         self.hands, self.policy_args, self.report = tuple(self.hands), tuple(self.policy_args), tuple(self.report)
-        if (self.dataset is None) == (self.student is None):
-            raise ValueError("give one of dataset (demos to train round 0 on) and student (a trained round 0)")
         if self.row not in ABLATIONS:
             raise ValueError(f"row {self.row!r} unknown: choose from {', '.join(ABLATIONS)}")
         if min(self.rounds + 1, self.collect_envs, self.first_steps, self.steps, self.batch_size, self.envs,
@@ -196,16 +195,14 @@ def dagger(config: DaggerConfig, progress: bool = True) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(settings_path, json.dumps(settings, indent=1))
 
-    rounds, times = [], {}
+    rounds = []
+    dataset = Path(config.dataset)
+    _check_no_validation(dataset, validation)
     if config.student is not None:
-        student, dataset = Path(config.student), None
+        student = Path(config.student)
     else:
-        dataset = Path(config.dataset)
-        _check_no_validation(dataset, validation)
-        start = time.perf_counter()
         student = train_run(_experiment_config(config, dataset, config.first_steps), config.row, config.seed,
                             _round_dir(out, 0), train, None)
-        times["round0_train_s"] = round(time.perf_counter() - start, 1)
     for r in range(config.rounds + 1):
         if r > 0:
             summary = _collect_round(config, r, student, train)
@@ -213,7 +210,7 @@ def dagger(config: DaggerConfig, progress: bool = True) -> dict:
                 [summary["hands"][h]["deg_per_s"] for h in train if "deg_per_s" in summary["hands"][h]])), 3),
                 "per_hand": {h: summary["hands"][h].get("deg_per_s") for h in train}}
             demos = _round_dir(out, r) / "demos"
-            dataset = demos if dataset is None else _aggregate(dataset, demos, _round_dir(out, r) / "aggregate")
+            dataset = _aggregate(dataset, demos, _round_dir(out, r) / "aggregate")
             _check_no_validation(dataset, validation)
             student = train_run(_experiment_config(config, dataset, config.steps), config.row, config.seed,
                                 _round_dir(out, r), train, None, init=student)
@@ -226,16 +223,22 @@ def dagger(config: DaggerConfig, progress: bool = True) -> dict:
         if progress:
             print(f"round {r}: validation {rounds[-1]['validation']['deg_per_s']:.2f} deg/s"
                   + "".join(f", {c} {rounds[-1][c]['deg_per_s']:.2f}" for c in config.report), flush=True)
-    result = {"rounds": rounds, "selected": select_round(rounds), "selection": SELECTION,
-              "train": train, "validation": validation, "report": list(config.report), "settings": settings,
-              "protocol": {"envs": config.envs, "steps": config.eval_steps, "seed": 0, "physics": "fast"}}
-    write_atomic(out / "dagger.json", json.dumps(result, indent=1))
-    plot_dagger(result, out / "dagger.png")
+        result = _write(out, config, rounds, split, settings)  # after every round: a stopped run keeps its rounds
     return result
 
 
 SELECTION = ("the round with the best mean validation deg/s (validation hands held out of training); "
              "the reported categories are never read for it")
+
+
+def _write(out: Path, config: DaggerConfig, rounds: list[dict], split: dict[str, list[str]], settings: dict) -> dict:
+    result = {"rounds": rounds, "selected": select_round(rounds), "selection": SELECTION,
+              "train": split["train"], "validation": split["validation"], "report": list(config.report),
+              "settings": settings,
+              "protocol": {"envs": config.envs, "steps": config.eval_steps, "seed": 0, "physics": "fast"}}
+    write_atomic(out / "dagger.json", json.dumps(result, indent=1))
+    plot_dagger(result, out / "dagger.png")
+    return result
 
 
 def select_round(rounds: list[dict]) -> int:
