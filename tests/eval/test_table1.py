@@ -333,3 +333,13 @@ def test_a_dataset_replaced_under_the_same_path_is_not_reused(demos, tmp_path):
     assert config.training()["dataset_sha256"] != settings["dataset_sha256"]
     with pytest.raises(ExperimentError, match=r"other settings \(dataset_sha256 differ"):
         train_run(config, "GET", 0, folder, ["001", "009"], None)
+
+
+def test_the_paper_split_scores_its_validation_hands_though_no_dataset_holds_them(demos, tmp_path):
+    from lerobot_get.eval.table1 import ExperimentConfig, categories, scored, splits
+
+    config = ExperimentConfig(dataset=str(demos[0]), out=str(tmp_path), split_set="paper", hands_per_category=1)
+    split = splits(config)
+    assert split["train"] == ["001", "009"] and split["validation"] == ["014", "022", "095", "125"]
+    assert categories(split) == ["train", "validation", "new_graph", "new_geo", "new_graph_geo"]
+    assert scored(config, split)["validation"] == ["014"]
