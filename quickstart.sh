@@ -42,9 +42,9 @@ lerobot lerobot-eval "avg_sum_reward|pc_success" --policy.path="$GET" --env.type
     --env.episode_length=200 --eval.n_episodes=1 --eval.batch_size=1 --policy.device=cpu --output_dir="$OUT/get_eval"
 lerobot lerobot-rollout "Robot connected|Duration limit|Rollout finished" --robot.type=leap_hand --robot.backend=sim \
     --robot.hand=139 --policy.path="$GET" --fps=20 --duration=5 --device=cpu --return_to_initial_position=false
-echo; echo "== zero-shot: the shipped GET and ET on 2 hands of each category (32 envs x 20 s each), experts beside them"
-$LG experiment zero-shot --policy "GET+DAgger=$GET" --policy GET=checkpoints/policies/get_offline \
-    --policy ET=checkpoints/policies/et --hands-per-category 2 --out "$OUT/zero_shot"
+echo; echo "== zero-shot on the paper split: the shipped GET (36 training hands) and ET and GET of 10 training hands, 2 hands of each category (32 envs x 20 s each), experts beside them"
+$LG experiment zero-shot --policy "GET=$GET" --policy GET10=checkpoints/policies/get_offline \
+    --policy ET10=checkpoints/policies/et --split-set paper --hands-per-category 2 --out "$OUT/zero_shot"
 echo; echo "== GET on hand 605 (index joint removed, links lengthened: never seen), as a GIF"
 $LG eval --hand 605 --policy "get:$GET" --envs 4 --steps 200 --gif "$OUT/get_605.gif"
 echo; echo "done in $((SECONDS / 60)) min $((SECONDS % 60)) s: zero-shot table $OUT/zero_shot/zero_shot.md, chart" \

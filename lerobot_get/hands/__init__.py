@@ -6,8 +6,9 @@ files; ``user`` validates and registers user-described hands.
 """
 
 from lerobot_get.errors import HandError
+from lerobot_get.hands.codes import hand_code, hand_codes
 from lerobot_get.hands.family import SPLITS, all_ids, split_ids, split_set, split_set_names
-from lerobot_get.hands.registry import get_hand, hand_code, hand_codes
+from lerobot_get.hands.registry import get_hand
 from lerobot_get.hands.spec import Hand, Joint, Link
 
 __all__ = ["Hand", "HandError", "Joint", "Link", "SPLITS", "all_ids", "get_hand", "hand_code", "hand_codes",

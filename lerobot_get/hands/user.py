@@ -20,7 +20,7 @@ from lerobot_get.errors import HandError
 from lerobot_get.files import umask
 from lerobot_get.hands.assembly import assemble, finger_chain
 from lerobot_get.hands.base import LONG, MOTOR_IDS, base_hand
-from lerobot_get.hands.registry import hand_code
+from lerobot_get.hands.codes import hand_code
 from lerobot_get.hands.spec import NAME_RE, Hand, Joint, Link, hand_from_parts
 from lerobot_get.paths import user_home
 
