@@ -127,7 +127,8 @@ def read_embodiments(root: str | Path) -> DemoEmbodiments:
     return DemoEmbodiments(hands, urdf, [str(h) for h in data["episodes"]])
 
 
-def _info(root: Path) -> dict:
+def read_info(root: Path) -> dict:
+    """A dataset's ``meta/info.json`` as a dict, or a DemoError naming the file and what is wrong."""
     path = root / "meta" / "info.json"
     if not path.exists():
         raise DemoError(f"{path} is missing: {root} is not a LeRobot dataset")
@@ -143,7 +144,7 @@ def _info(root: Path) -> dict:
 def dataset_fps(root: str | Path) -> int:
     """The frame rate ``meta/info.json`` says the dataset was recorded at (frames per second)."""
     root = Path(root)
-    fps = _info(root).get("fps")
+    fps = read_info(root).get("fps")
     if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
         raise DemoError(f"{root / 'meta' / 'info.json'}: fps must be a whole number of frames per second >= 1, "
                         f"got {fps!r}")
@@ -175,7 +176,7 @@ def check_dataset(root: str | Path) -> tuple[DemoEmbodiments, list[int]]:
     each episode's frames recorded on the hand the metadata names and on a task meta/tasks.parquet
     lists. Returns the embodiments and the length of each episode."""
     root = Path(root)
-    info = _info(root)
+    info = read_info(root)
     problems = schema_problems(info.get("features", {}))
     if problems:
         raise DemoError(f"{root / 'meta' / 'info.json'}: features do not match the lerobot_get demo schema: "

@@ -40,6 +40,7 @@ from lerobot_get.conventions import (
     slot_index,
     to_slots,
 )
+from lerobot_get.datasets.embodiments import read_info
 from lerobot_get.errors import DemoError
 from lerobot_get.hands import Hand, hand_code
 from lerobot_get.paths import hub_snapshot
@@ -64,13 +65,7 @@ def robot_dataset_root(spec: str) -> Path:
 
 def _robot_info(root: Path, hand: Hand) -> dict:
     """The recording's ``meta/info.json``, refused unless it is a robot recording of ``hand`` at 20 Hz."""
-    path = root / "meta" / "info.json"
-    if not path.is_file():
-        raise DemoError(f"{path} is missing: {root} is not a LeRobot dataset")
-    try:
-        info = json.loads(path.read_text())
-    except json.JSONDecodeError as e:
-        raise DemoError(f"{path} is not valid JSON: {e}") from None
+    path, info = root / "meta" / "info.json", read_info(root)
     features = info.get("features", {})
     if "observation.pd_target" in features:
         raise DemoError(f"{root} already has the demo schema (observation.pd_target): use it as it is")
