@@ -24,7 +24,7 @@ from lerobot_get.datasets.schema import FEATURES
 HISTORY_KEYS = ("observation.state", "observation.pd_target", "observation.phase", "observation.hand_index")
 
 
-def _column(table, key: str) -> np.ndarray:
+def column_array(table, key: str) -> np.ndarray:
     """(frames, width) float32 of a fixed-width list column, or (frames,) of a scalar one, in bulk."""
     column = table.column(key).combine_chunks()
     if pa.types.is_list(column.type) or pa.types.is_fixed_size_list(column.type):
@@ -56,9 +56,9 @@ class HistoryWindows:
         missing = [k for k in FEATURES if k not in table.column_names]
         if missing:
             raise DemoError(f"{dataset.root}: not a lerobot_get demo dataset, features {missing} are missing")
-        columns = {k: torch.from_numpy(np.array(_column(table, k), dtype=np.float32)) for k in FEATURES}
-        index = torch.from_numpy(_column(table, "index").astype(np.int64))
-        episode = _column(table, "episode_index").astype(np.int64)
+        columns = {k: torch.from_numpy(np.array(column_array(table, k), dtype=np.float32)) for k in FEATURES}
+        index = torch.from_numpy(column_array(table, "index").astype(np.int64))
+        episode = column_array(table, "episode_index").astype(np.int64)
         episodes = dataset.meta.episodes
         start = np.asarray(episodes["dataset_from_index"], dtype=np.int64)
         end = np.asarray(episodes["dataset_to_index"], dtype=np.int64)

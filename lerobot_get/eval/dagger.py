@@ -30,7 +30,7 @@ import numpy as np
 
 from lerobot_get.datasets.embodiments import EMBODIMENTS_FILE, check_dataset
 from lerobot_get.errors import LerobotGetError
-from lerobot_get.eval.table1 import check_policy_args
+from lerobot_get.eval.table1 import ExperimentConfig, check_policy_args, evaluate_hands, train_run
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set
@@ -108,8 +108,6 @@ def _round_dir(out: Path, r: int) -> Path:
 
 
 def _experiment_config(config: DaggerConfig, dataset: Path, steps: int):
-    from lerobot_get.eval.table1 import ExperimentConfig
-
     return ExperimentConfig(dataset=str(dataset), out=config.out, rows=(config.row,), seeds=1,
                             split_set=config.split_set, preset=config.preset, steps=steps,
                             batch_size=config.batch_size, lr=config.lr, save_freq=steps, envs=config.envs,
@@ -159,8 +157,6 @@ def _aggregate(previous: Path, demos: Path, out: Path) -> Path:
 
 
 def _score(config: DaggerConfig, r: int, student: Path, split: dict[str, list[str]]) -> dict:
-    from lerobot_get.eval.table1 import evaluate_hands
-
     hands = [h for c in ("validation", *config.report) for h in split[c]]
     protocol = {"envs": config.envs, "steps": config.eval_steps, "seed": 0, "physics": "fast"}
     return evaluate_hands(f"get:{student}", hands, _round_dir(Path(config.out), r) / "eval.json", protocol,
@@ -178,8 +174,6 @@ def dagger(config: DaggerConfig, progress: bool = True) -> dict:
 
     ``selected`` is the round whose student has the best mean validation deg/s; the reported categories
     are never read for that choice."""
-    from lerobot_get.eval.table1 import train_run
-
     out = Path(config.out)
     split = dagger_splits(config)
     train, validation = split["train"], split["validation"]

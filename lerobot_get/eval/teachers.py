@@ -28,16 +28,11 @@ def _frames(root: Path) -> dict[str, np.ndarray]:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from lerobot_get.datasets.history import column_array
+
     columns = ["action", "observation.phase", "observation.joint_mask", "episode_index"]
     table = pa.concat_tables(pq.read_table(p, columns=columns) for p in sorted((root / "data").rglob("*.parquet")))
-    out = {}
-    for key in columns:
-        column = table.column(key).combine_chunks()
-        if pa.types.is_list(column.type) or pa.types.is_fixed_size_list(column.type):
-            out[key] = column.flatten().to_numpy(zero_copy_only=False).reshape(len(column), -1)
-        else:
-            out[key] = column.to_numpy(zero_copy_only=False)
-    return out
+    return {key: column_array(table, key) for key in columns}
 
 
 def gaits(frames: dict[str, np.ndarray], episodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -117,7 +117,7 @@ def evaluate_many(hands: list[Hand], make_policy: Callable[[list[CubeRotation]],
             tasks.append(CubeRotation(hand, load_grasps(hand, physics, threads=threads, progress=progress), envs,
                                       config, seed=seed, threads=threads))
         policy = make_policy(tasks)
-        observations = [task.observation() for task in tasks]  # a non-finite action raises ActionError in step
+        observations = [task.observation() for task in tasks]
         renderer = TaskRenderer(tasks[0]) if frames is not None else None
         desc = f"eval {hands[0].id}" if n == 1 else f"eval {n} hands"
         for _ in tqdm(range(steps), desc=desc, unit="step", disable=None if progress else True, leave=False):
