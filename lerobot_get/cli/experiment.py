@@ -34,7 +34,7 @@ def cmd_experiment_fk_only(args) -> None:
 
 
 def _experiment_config(args, **extra):
-    from lerobot_get.eval.table1 import ExperimentConfig
+    from lerobot_get.eval.runs import ExperimentConfig
 
     given = {k: getattr(args, k) for k in ("dataset", "out", "rows", "seeds", "split_set", "preset", "steps",
                                            "batch_size",
@@ -46,7 +46,8 @@ def _experiment_config(args, **extra):
 
 
 def cmd_experiment_table1(args) -> None:
-    from lerobot_get.eval.table1 import table1, table_markdown
+    from lerobot_get.eval.report import table_markdown
+    from lerobot_get.eval.table1 import table1
 
     table = table1(_experiment_config(args), progress=not args.json)
     if args.json:
@@ -57,7 +58,7 @@ def cmd_experiment_table1(args) -> None:
 
 
 def cmd_experiment_dataset_size(args) -> None:
-    from lerobot_get.eval.table1 import dataset_size
+    from lerobot_get.eval.dataset_size import dataset_size
 
     extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
     result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
@@ -75,7 +76,7 @@ def _print_curves(args, result: dict, what: str, unit: str) -> None:
 
 
 def cmd_experiment_data_hours(args) -> None:
-    from lerobot_get.eval.table1 import data_hours
+    from lerobot_get.eval.data_hours import data_hours
 
     extra = ({"hours": tuple(args.hours)} if args.hours else {}) | ({} if args.rows else {"rows": ("GET",)})
     result = data_hours(_experiment_config(args, **extra), progress=not args.json)
@@ -84,7 +85,8 @@ def cmd_experiment_data_hours(args) -> None:
 
 
 def cmd_experiment_zero_shot(args) -> None:
-    from lerobot_get.eval.table1 import table_markdown, zero_shot
+    from lerobot_get.eval.report import table_markdown
+    from lerobot_get.eval.zero_shot import zero_shot
 
     policies = {}
     for item in args.policy:

@@ -30,7 +30,7 @@ import numpy as np
 
 from lerobot_get.datasets.embodiments import EMBODIMENTS_FILE, check_dataset
 from lerobot_get.errors import LerobotGetError
-from lerobot_get.eval.table1 import ExperimentConfig, check_policy_args, evaluate_hands, train_run
+from lerobot_get.eval.runs import ExperimentConfig, check_policy_args, evaluate_hands, train_run
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set

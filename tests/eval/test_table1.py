@@ -27,7 +27,7 @@ def test_cpu_scale_split_set_follows_the_experts_and_the_paper_ids():
 
 
 def test_size_order_starts_with_001_then_the_papers_shuffle():
-    from lerobot_get.eval.table1 import size_order
+    from lerobot_get.eval.dataset_size import size_order
 
     assert size_order(["001", "002", "006", "009", "103"]) == ["001", "009", "002", "103", "006"]
     assert size_order(["006", "002"]) == ["002", "006"]
@@ -51,7 +51,7 @@ def test_a_dataset_with_hands_outside_the_train_split_is_refused(cached_grasps, 
     from conftest import SMALL_COLLECTION, shipped_experts
 
     from lerobot_get.datasets.collect import collect
-    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, splits
+    from lerobot_get.eval.runs import ExperimentConfig, ExperimentError, splits
     from lerobot_get.hands import get_hand
 
     cached_grasps("139")
@@ -66,7 +66,8 @@ def tiny_table(demos, tmp_path_factory):
     """GET and ET, 1 seed, 2 lerobot-train steps each, scored on the first hand of each category."""
     from conftest import prime_grasps
 
-    from lerobot_get.eval.table1 import ExperimentConfig, table1
+    from lerobot_get.eval.runs import ExperimentConfig
+    from lerobot_get.eval.table1 import table1
 
     prime_grasps("004", "590", "580")  # 001 is primed by the demos fixture
     root, _ = demos
@@ -111,14 +112,15 @@ def test_table1_trains_each_row_and_scores_every_category(tiny_table):
 def _run(config, row, seed=0):
     from pathlib import Path
 
-    from lerobot_get.eval.table1 import run_folder
+    from lerobot_get.eval.runs import run_folder
 
     return run_folder(Path(config.out), row, seed)
 
 
 @pytest.mark.slow
 def test_table1_skips_finished_pieces_and_resumes_an_interrupted_run(tiny_table):
-    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, table1
+    from lerobot_get.eval.runs import ExperimentConfig, ExperimentError
+    from lerobot_get.eval.table1 import table1
 
     config, first = tiny_table
     get, et = _run(config, "GET"), _run(config, "ET")
@@ -155,7 +157,8 @@ def test_table1_skips_finished_pieces_and_resumes_an_interrupted_run(tiny_table)
 
 @pytest.mark.slow
 def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table):
-    from lerobot_get.eval.table1 import ExperimentConfig, dataset_size
+    from lerobot_get.eval.dataset_size import dataset_size
+    from lerobot_get.eval.runs import ExperimentConfig
 
     config, _ = tiny_table
     get = _run(config, "GET")
@@ -178,7 +181,7 @@ def test_dataset_size_reuses_the_table_run_and_trains_on_nested_sets(tiny_table)
 
 def test_trained_hands_are_the_checkpoints_dataset_episodes(demos, tmp_path):
     from lerobot_get.datasets.embodiments import read_embodiments
-    from lerobot_get.eval.table1 import trained_hands
+    from lerobot_get.eval.zero_shot import trained_hands
 
     root, _ = demos
     episodes = read_embodiments(root).episodes
@@ -193,7 +196,8 @@ def test_trained_hands_are_the_checkpoints_dataset_episodes(demos, tmp_path):
 
 
 def test_leading_episodes_take_each_hands_first_hours_and_refuse_too_many():
-    from lerobot_get.eval.table1 import ExperimentError, leading_episodes
+    from lerobot_get.eval.data_hours import leading_episodes
+    from lerobot_get.eval.runs import ExperimentError
 
     hands = ["001", "009", "001", "001", "009", "002"]
     episode = 20 / 3600  # h: one full episode, as demos collect counts them
@@ -206,7 +210,8 @@ def test_leading_episodes_take_each_hands_first_hours_and_refuse_too_many():
 @pytest.mark.slow
 def test_data_hours_reuses_the_table_run_and_trains_on_each_hands_first_episodes(tiny_table):
     from lerobot_get.datasets.embodiments import check_dataset
-    from lerobot_get.eval.table1 import ExperimentConfig, data_hours
+    from lerobot_get.eval.data_hours import data_hours
+    from lerobot_get.eval.runs import ExperimentConfig
 
     config, _ = tiny_table
     get = _run(config, "GET")
@@ -272,7 +277,7 @@ def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_g
 def test_kept_scores_are_redone_when_a_hands_grasp_pose_moves(tmp_path):
     from conftest import prime_grasps
 
-    from lerobot_get.eval.table1 import evaluate_hands
+    from lerobot_get.eval.runs import evaluate_hands
 
     prime_grasps("001", "119")  # 119 has the 3-joint thumb, 001 the whole one
     path, protocol = tmp_path / "eval.json", {"envs": 2, "steps": 8, "seed": 0, "physics": "fast"}
@@ -319,7 +324,7 @@ def test_hands_scored_together_score_as_they_do_alone(trained_get, primed_grasps
 def test_a_dataset_replaced_under_the_same_path_is_not_reused(demos, tmp_path):
     import shutil
 
-    from lerobot_get.eval.table1 import ExperimentConfig, ExperimentError, train_run
+    from lerobot_get.eval.runs import ExperimentConfig, ExperimentError, train_run
 
     root = tmp_path / "demos"
     shutil.copytree(demos[0], root)
@@ -336,7 +341,7 @@ def test_a_dataset_replaced_under_the_same_path_is_not_reused(demos, tmp_path):
 
 
 def test_the_paper_split_scores_its_validation_hands_though_no_dataset_holds_them(demos, tmp_path):
-    from lerobot_get.eval.table1 import ExperimentConfig, categories, scored, splits
+    from lerobot_get.eval.runs import ExperimentConfig, categories, scored, splits
 
     config = ExperimentConfig(dataset=str(demos[0]), out=str(tmp_path), split_set="paper", hands_per_category=1)
     split = splits(config)

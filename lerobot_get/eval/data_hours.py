@@ -1,0 +1,79 @@
+"""How many demo hours to collect (``lerobot-get experiment data-hours``): New Graph deg/s against demo
+hours per train hand, each hand's leading episodes."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+from tqdm import tqdm
+
+from lerobot_get.datasets.embodiments import check_dataset
+from lerobot_get.eval.report import curves, plot_curves
+from lerobot_get.eval.runs import (
+    ExperimentConfig,
+    ExperimentError,
+    command_line,
+    new_graph_point,
+    run_folder,
+    scored,
+    splits,
+)
+from lerobot_get.files import write_atomic
+
+
+def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -> list[int]:
+    """Each hand's first episodes (dataset order) that ``demos collect --hours HOURS`` would have
+    recorded (full 20 s episodes; one that ended early at a drop still counts whole), as dataset indices.
+
+    Args:
+        episode_hands: hand id of each episode of the dataset.
+        hours: demo time per hand (h); a hand with fewer episodes is refused."""
+    from lerobot_get.datasets.collect import CollectConfig
+
+    wanted = CollectConfig(hours=hours).episodes()
+    chosen, taken = [], dict.fromkeys(hands, 0)
+    for i, hand in enumerate(episode_hands):
+        if hand in taken and taken[hand] < wanted:
+            chosen.append(i)
+            taken[hand] += 1
+    short = {h: n for h, n in taken.items() if n < wanted}
+    if short:
+        raise ExperimentError(f"{hours} h per hand is {wanted} episodes, but the dataset holds only {short} "
+                              f"of hands {sorted(short)}")
+    return chosen
+
+
+def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
+    """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested, counted
+    as ``demos collect --hours`` counts them), one budget for every run: how many hours to collect. The
+    run on the whole dataset is Table 1's (same folder). Writes data_hours.json (``points`` per run,
+    ``curves`` row -> hours -> [mean, std]) and .png."""
+    out = Path(config.out)
+    split = splits(config)
+    hands = scored(config, split)["new_graph"]
+    embodiments, lengths = check_dataset(config.dataset)
+    jobs = [(h, row, seed) for seed in range(config.seeds) for h in sorted(config.hours) for row in config.rows]
+    bar = tqdm(total=len(jobs) * len(hands), desc="data-hours hands scored", unit="hand",
+               disable=None if progress else True)
+    points = []
+    for hours, row, seed in jobs:
+        episodes = leading_episodes(embodiments.episodes, split["train"], hours)
+        every = len(episodes) == len(lengths)
+        folder = run_folder(out, row, seed, None if every else f"{hours:g}h")
+        bar.set_postfix_str(f"training {row} seed {seed} on {hours:g} h per hand")
+        points.append({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes)}
+                      | new_graph_point(config, row, seed, folder, split["train"], None if every else episodes,
+                                         None if every else {"hours_per_hand": hours}, hands, bar))
+    bar.close()
+    result = {"curves": curves(points, "hours_per_hand", sorted(config.hours), config.rows, lambda h: f"{h:g}"),
+              "points": points, "train_hands": split["train"], "new_graph_hands": hands,
+              "samples_per_run": config.steps * config.batch_size,
+              "command": command_line("data-hours", config,
+                                      ["--rows", *config.rows, "--hours", *map(str, config.hours)]),
+              "protocol": config.protocol(), "config": asdict(config)}
+    write_atomic(out / "data_hours.json", json.dumps(result, indent=1))
+    plot_curves(result, out / "data_hours.png", f"demo hours per train hand ({len(split['train'])} hands)",
+                f"Data hours at {result['samples_per_run'] // 1000}k samples per run", log_x=True)
+    return result
