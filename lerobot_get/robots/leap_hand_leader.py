@@ -1,6 +1,7 @@
 """``LeapHandLeader``: a LEAP hand with its torque off whose joint angles are the follower's targets.
 
-It reads the same motors through the same bus as :class:`~lerobot_get.robots.leap_hand.LeapHand`
+It reads the same motors through the same bus as the follower's
+:class:`~lerobot_get.robots.dynamixel_backend.DynamixelBackend`
 (:class:`~lerobot_get.robots.motors.LeapMotorsBus`) and reports ``<motor id>.pos`` in radians, the
 follower's action names, for the joints the follower has (``follower_hand``, default the leader's own
 variant), matched by motor id. A leader missing a joint the follower has is refused at connect, before
@@ -14,9 +15,8 @@ from lerobot.teleoperators.teleoperator import Teleoperator
 from lerobot_get.errors import RobotError
 from lerobot_get.hands import get_hand
 from lerobot_get.robots.config_leap_hand_leader import LeapHandLeaderConfig
-from lerobot_get.robots.leap_hand import OPEN_POSE_TOLERANCE, HandSafetyError, to_rad
 from lerobot_get.robots.motor_setup import setup_hand_motors
-from lerobot_get.robots.motors import LeapMotorsBus, hand_motors
+from lerobot_get.robots.motors import OPEN_POSE_TOLERANCE, HandSafetyError, LeapMotorsBus, hand_motors, to_rad
 
 
 class LeapHandLeader(Teleoperator):

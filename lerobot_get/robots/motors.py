@@ -1,12 +1,17 @@
-"""The LEAP hand's Dynamixel bus: LeRobot's ``DynamixelMotorsBus`` taught the XC330-M288-T.
+"""The LEAP hand's Dynamixel bus: LeRobot's ``DynamixelMotorsBus`` taught the XC330-M288-T, and its angles.
 
 LeRobot 0.6 knows XC330-T288/T181 but not the 5 V M288 the LEAP hand is built from (model number
 1240, ROBOTIS e-Manual). Its registers are the X-series table, so the subclass only extends the
 class-level model tables; LeRobot itself is untouched.
+
+Angles are the simulator's joint angles in radians; on the motors, angle = joint angle + pi (180 degrees
+= the flat open hand), 4096 ticks per turn. The follower (``dynamixel_backend``) and the leader
+(``leap_hand_leader``) share these conversions.
 """
 
 from __future__ import annotations
 
+import math
 from copy import deepcopy
 
 from lerobot.motors import Motor, MotorNormMode
@@ -18,10 +23,38 @@ from lerobot.motors.dynamixel.tables import (
 )
 
 from lerobot_get.hands import Hand
+from lerobot_get.hands.spec import JOINT_LIMIT_RAD
 
 LEAP_MOTOR = "xc330-m288"
 LEAP_MODEL_NUMBER = 1240
 LEAP_BAUDRATE = 4_000_000  # the LEAP hand's default
+TICKS_PER_RAD = 4096 / (2 * math.pi)
+OPEN_POSE_TOLERANCE = 0.035  # rad (2 degrees): homing leaves each motor within a tick of 180 degrees
+
+
+class HandSafetyError(RuntimeError):
+    """The hand was stopped (torque off) for its own safety; the message says why."""
+
+
+def to_ticks(q: float) -> int:
+    """Motor position (ticks, unclamped) of the joint angle ``q`` (rad)."""
+    return int(round((q + math.pi) * TICKS_PER_RAD))
+
+
+def to_rad(ticks: int) -> float:
+    """Joint angle (rad) of the motor position ``ticks``."""
+    return ticks / TICKS_PER_RAD - math.pi
+
+
+# The one turn around the calibrated zero that every hand's joint limits lie in (hands.spec): a goal
+# outside it would wind the motor (current-based position mode follows multi-turn goals), so every
+# goal is clamped into it whatever the hand's description says.
+SAFE_TICKS = (to_ticks(-JOINT_LIMIT_RAD), to_ticks(JOINT_LIMIT_RAD) - 1)  # (0, 4095)
+
+
+def goal_ticks(q: float) -> int:
+    """Goal_Position (ticks) for a joint target ``q`` (rad), clamped into :data:`SAFE_TICKS`."""
+    return min(max(to_ticks(q), SAFE_TICKS[0]), SAFE_TICKS[1])
 
 
 def _with(table: dict, value) -> dict:

@@ -130,7 +130,7 @@ def test_the_real_hand_reads_its_cameras_with_the_joints_and_a_failing_one_leave
         assert obs["wrist"].shape == (24, 32, 3) and obs["wrist"].dtype == np.uint8 and "1.pos" in obs
         assert robot.get_observation()["wrist"][0, 0, 0] == obs["wrist"][0, 0, 0] + 1  # a new frame each step
         robot.disconnect()
-        assert not robot.cameras["wrist"].is_connected and not robot.bus.is_connected
+        assert not robot.cameras["wrist"].is_connected and not robot.backend.bus.is_connected
 
         before = len(emu.received)
         cams = {"wrist": PatternCameraConfig(width=32, height=24, fps=20),
@@ -140,7 +140,7 @@ def test_the_real_hand_reads_its_cameras_with_the_joints_and_a_failing_one_leave
             robot.connect()
         assert str(e.value) == ("robot.cameras.top (test_pattern) cannot connect: ConnectionError: no such device "
                                 "(unplugged?)")
-        assert len(emu.received) == before and not robot.bus.is_connected  # cameras first: no packet was sent
+        assert len(emu.received) == before and not robot.backend.bus.is_connected  # cameras first: no packet was sent
         assert not robot.cameras["wrist"].is_connected  # the one that had connected is closed again
 
 
@@ -184,7 +184,7 @@ def test_a_camera_that_will_not_open_is_named_and_the_twin_closed(cached_grasps,
         robot.connect()
     assert str(e.value).startswith(f"robot.cameras.wrist (opencv) cannot connect: ConnectionError: Failed to open "
                                    f"OpenCVCamera({missing})")
-    assert "\n" not in str(e.value) and robot.twin is None and not robot.cameras["scene"].is_connected
+    assert "\n" not in str(e.value) and robot.backend.twin is None and not robot.cameras["scene"].is_connected
 
 
 @pytest.mark.slow
@@ -228,7 +228,7 @@ def test_without_offscreen_opengl_the_twin_camera_says_what_to_set(cached_grasps
               "robot = LeapHand(LeapHandConfig(backend='sim', hand='139', cameras={'scene': "
               "LeapTwinCameraConfig(width=64, height=48)}))\n"
               "try:\n    robot.connect()\n"
-              "except Exception as e:\n    print(type(e).__name__, '|', e, '|', robot.twin)\n")
+              "except Exception as e:\n    print(type(e).__name__, '|', e, '|', robot.backend.twin)\n")
     # A display that is not there (lerobot_get picks EGL itself only when DISPLAY is unset): MuJoCo tries GLFW.
     env = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")} | {"DISPLAY": ":987"}
     result = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, timeout=300,

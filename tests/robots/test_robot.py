@@ -19,7 +19,7 @@ from lerobot_get.hands.urdf import urdf_text
 from lerobot_get.policies.get import make_get_pre_post_processors
 from lerobot_get.policies.get.bench import policy_config
 from lerobot_get.robots import LeapHand, LeapHandConfig
-from lerobot_get.robots.leap_hand import HandSafetyError, to_rad, to_ticks
+from lerobot_get.robots.motors import HandSafetyError, to_rad, to_ticks
 from lerobot_get.session import attach_hand, detach_hand
 
 
@@ -139,7 +139,7 @@ def test_a_motor_the_variant_lacks_is_reported_and_left_alone(tmp_path, no_promp
         robot.connect()
         robot.send_action(robot.get_observation())
         robot.disconnect()
-        assert robot.unexpected_motors == [5]
+        assert robot.backend.unexpected_motors == [5]
         assert "motor id(s) [5] answer but the hand has no such joint" in caplog.text
         touched = _written_ids(emu.received)
         assert 5 not in touched and 12 in touched
@@ -166,7 +166,7 @@ def test_sim_twin_has_the_same_interface(cached_grasps):
     cached_grasps("139")
     robot = LeapHand(LeapHandConfig(backend="sim", hand="139"))
     robot.connect()
-    assert robot.twin.cube_scale[0] == 1.0  # the real cube's size, not the grasp cache's first bucket (0.9)
+    assert robot.backend.twin.cube_scale[0] == 1.0  # the real cube's size, not the grasp cache's first bucket (0.9)
     obs = robot.get_observation()
     assert set(obs) == set(robot.observation_features)
     start = obs["1.pos"]
@@ -186,7 +186,7 @@ def test_ctrl_c_mid_read_leaves_the_hand_limp(tmp_path, no_prompt, monkeypatch):
         def interrupted(*args, **kwargs):
             raise KeyboardInterrupt  # the user's Ctrl-C arriving during a bus read
 
-        monkeypatch.setattr(robot.bus, "sync_read", interrupted)
+        monkeypatch.setattr(robot.backend.bus, "sync_read", interrupted)
         with pytest.raises(KeyboardInterrupt):
             robot.get_observation()
         assert not robot.is_connected and {m.table[64] for m in emu.motors.values()} == {0}
@@ -364,7 +364,7 @@ WORST_TARGETS = [-100.0, 1e9, -1e9, 3.14, -3.14, 7.0, -7.0, 0.0, 1e-300, -math.p
 def test_no_goal_ever_leaves_the_safe_tick_range(tmp_path, no_prompt, user_home, max_relative_target):
     """The widest hand `hand add` accepts (limits just inside one turn) under the worst target sequence."""
     from lerobot_get.hands.user import add_user_hand
-    from lerobot_get.robots.leap_hand import SAFE_TICKS
+    from lerobot_get.robots.motors import SAFE_TICKS
 
     widest = urdf_text(get_hand("001"))
     for lower, upper in {(f'lower="{j.lower}"', f'upper="{j.upper}"') for j in get_hand("001").joints}:
@@ -392,7 +392,7 @@ def test_a_description_past_one_turn_is_still_clamped_on_the_bus(tmp_path, no_pr
     """Defence in depth: a Hand that skipped validation (limits -inf, 1e9) still never gets a goal outside one turn."""
     import dataclasses
 
-    from lerobot_get.robots.leap_hand import SAFE_TICKS
+    from lerobot_get.robots.motors import SAFE_TICKS
 
     base = get_hand("139")
     unchecked = dataclasses.replace(base, joints=tuple(dataclasses.replace(j, lower=-math.inf, upper=1e9)

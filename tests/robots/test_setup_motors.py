@@ -91,7 +91,7 @@ def test_two_motors_on_the_bus_are_refused_and_nothing_is_written(tmp_path, monk
         with pytest.raises(RobotError, match=r"^leap_hand 001 motor 15: 2 motors answer at 57600 bps \(ids \[3, 9\]\); "
                                              r"plug in only the motor being set up"):
             robot.setup_motors()
-        assert not robot.bus.is_connected  # the port is closed again
+        assert not robot.backend.bus.is_connected  # the port is closed again
         assert {place: (m.id, m.baudrate) for place, m in emu.motors.items()} == {3: (3, 57600), 9: (9, 57600)}
 
 

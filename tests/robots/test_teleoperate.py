@@ -12,8 +12,8 @@ from lerobot_get.hands import get_hand
 from lerobot_get.robots import LeapHand, LeapHandConfig
 from lerobot_get.robots.config_leap_hand_leader import LeapHandLeaderConfig
 from lerobot_get.robots.control_rate import WINDOW
-from lerobot_get.robots.leap_hand import to_rad
 from lerobot_get.robots.leap_hand_leader import LeapHandLeader
+from lerobot_get.robots.motors import to_rad
 
 TICKS_PER_RAD = 4096 / (2 * math.pi)
 
