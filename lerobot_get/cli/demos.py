@@ -30,13 +30,13 @@ def cmd_demos_collect(args) -> None:
         experts[hand.id] = path
     actor = actor_id = None
     if args.student:  # DAgger: the student drives, the expert labels
-        from lerobot_get.eval.sim_policy import policy_factory
+        from lerobot_get.eval.sim_policy import hands_policy_factory
 
         weights = Path(args.student) / "model.safetensors"
         if not weights.exists():
             raise DemoError(f"--student {args.student}: {weights} is missing (give a LeRobot pretrained_model folder)")
         actor_id = file_sha256(weights)
-        actor = policy_factory(f"get:{args.student}")
+        actor = hands_policy_factory(f"get:{args.student}")
     with writer_lock(args.out):  # a second collection into the same --out would mix its parts with ours
         summary = collect(hands, experts, args.out, config, repo_id=args.repo_id, progress=not args.json, actor=actor,
                           actor_id=actor_id)

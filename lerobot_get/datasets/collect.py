@@ -32,6 +32,7 @@ from lerobot_get.datasets.schema import FEATURES, empty_frames
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import Hand, hand_code
+from lerobot_get.sim.evaluate import HandsPolicy
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
@@ -72,53 +73,79 @@ def part_dir(out: Path, hand: Hand, round_index: int) -> Path:
     return parts_dir(out) / hand.id / f"round-{round_index:04d}"
 
 
-def rollout_round(task: CubeRotation, policy: ExpertPolicy, seed: tuple[int, ...], episodes: int,
-                  action_noise: float = 0.0, actor=None) -> tuple[list[dict], dict]:
-    """Simulate one round from its own seed; the first ``episodes`` envs' episodes as schema arrays
-    (frames up to and including the step that ended each episode), and the round's yaw and drops.
+HANDS_PER_BATCH = 12  # hands simulated together: a DAgger student acts for all their envs in one call per step
 
-    The recorded action is always the expert's. The hand executes it, or with ``action_noise`` it
-    plus N(0, noise²) clipped to [-1, 1] (DART), or with ``actor`` (DAgger: a student, called like
-    the expert on the observations, with ``reset(envs)``) the actor's action.
+
+def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds: list[tuple[int, ...]],
+                  episodes: list[int], action_noise: float = 0.0,
+                  actor: HandsPolicy | None = None) -> list[tuple[list[dict], dict]]:
+    """Simulate one round of several hands side by side, each from its own seed, as if alone: per hand,
+    the first ``episodes[i]`` envs' episodes as schema arrays (frames up to and including the step that
+    ended each episode), and the round's yaw and drops.
+
+    The recorded action is always the hand's expert's (``policies[i]``). The hand executes it, or with
+    ``action_noise`` it plus N(0, noise²) clipped to [-1, 1] (DART), or with ``actor`` (DAgger: a
+    student acting for every hand's envs in one call, see :class:`~lerobot_get.sim.evaluate.HandsPolicy`)
+    the actor's action. A hand's round depends only on its own seed, except through the actor's
+    arithmetic on the larger batch.
+
+    Args:
+        tasks: one ``auto_reset=False`` task per hand, all with the same ``episode_steps``.
+        policies: each task's expert, acting for its ``num_envs`` envs.
+        seeds: each task's round seed (its randomisation and its DART noise).
+        episodes: how many of each task's envs' episodes to return (<= its ``num_envs``).
     """
-    task.rng = np.random.default_rng(seed)
-    noise = np.random.default_rng((*seed, 1))
-    task.reset()
+    noises = []
+    for task, seed in zip(tasks, seeds, strict=True):
+        task.rng = np.random.default_rng(seed)
+        noises.append(np.random.default_rng((*seed, 1)))
+        task.reset()
     if actor is not None:
-        actor.reset(np.arange(task.num_envs))
-    n, steps = task.num_envs, task.config.episode_steps
-    slots = slot_index(task.hand)
-    frames = empty_frames(steps * n)
-    view = {k: v.reshape(steps, n, *v.shape[1:]) for k, v in frames.items()}  # (step, env, ...)
-    view["observation.joint_mask"][:] = to_slots(np.ones(len(slots)), slots)
-    view["observation.hand_index"][:] = hand_code(task.hand.id)
-    length = np.full(n, steps)
-    alive = np.ones(n, dtype=bool)
-    yaw = drops = 0.0
-    obs = task.observation()
+        for i, task in enumerate(tasks):
+            actor.reset(i, np.arange(task.num_envs))
+    steps = tasks[0].config.episode_steps
+    views, lengths, alive, yaw, drops = [], [], [], np.zeros(len(tasks)), np.zeros(len(tasks), dtype=int)
+    for task in tasks:
+        n, slots = task.num_envs, slot_index(task.hand)
+        view = {k: v.reshape(steps, n, *v.shape[1:]) for k, v in empty_frames(steps * n).items()}  # (step, env, ...)
+        view["observation.joint_mask"][:] = to_slots(np.ones(len(slots)), slots)
+        view["observation.hand_index"][:] = hand_code(task.hand.id)
+        views.append(view)
+        lengths.append(np.full(n, steps))
+        alive.append(np.ones(n, dtype=bool))
+    observations = [task.observation() for task in tasks]
     for t in range(steps):
-        action = policy(obs)
-        view["observation.state"][t] = to_slots(task.q, slots)
-        view["observation.pd_target"][t] = to_slots(task.target, slots)
-        view["observation.phase"][t] = task.phase
-        view["action"][t] = to_slots(action, slots)
+        labels = [policy(obs) for policy, obs in zip(policies, observations, strict=True)]
+        for task, view, label in zip(tasks, views, labels, strict=True):
+            slots = slot_index(task.hand)
+            view["observation.state"][t] = to_slots(task.q, slots)
+            view["observation.pd_target"][t] = to_slots(task.target, slots)
+            view["observation.phase"][t] = task.phase
+            view["action"][t] = to_slots(label, slots)
         if actor is not None:
-            action = actor(obs)
+            actions = actor(observations)
         elif action_noise:
-            action = np.clip(action + action_noise * noise.standard_normal(action.shape), -1.0, 1.0)
-        obs, _, terminated, _, info = task.step(action)
-        yaw += info["yaw_step"][alive].sum()
-        drops += info["dropped"][alive].sum()
-        ended = alive & terminated
-        length[ended] = t + 1
-        alive &= ~ended
-    out = [{k: v[: length[e], e] for k, v in view.items()} for e in range(episodes)]
-    return out, {"yaw": float(yaw), "drops": int(drops), "env_seconds": float(length.sum() / FPS)}
+            actions = [np.clip(a + action_noise * noise.standard_normal(a.shape), -1.0, 1.0)
+                       for a, noise in zip(labels, noises, strict=True)]
+        else:
+            actions = labels
+        for i, (task, action) in enumerate(zip(tasks, actions, strict=True)):
+            observations[i], _, terminated, _, info = task.step(action)
+            yaw[i] += info["yaw_step"][alive[i]].sum()
+            drops[i] += info["dropped"][alive[i]].sum()
+            ended = alive[i] & terminated
+            lengths[i][ended] = t + 1
+            alive[i] &= ~ended
+    return [([{k: v[: length[e], e] for k, v in view.items()} for e in range(count)],
+             {"yaw": float(yaw[i]), "drops": int(drops[i]), "env_seconds": float(length.sum() / FPS)})
+            for i, (view, length, count) in enumerate(zip(views, lengths, episodes, strict=True))]
 
 
 def write_part(root: Path, repo_id: str, hands: list[Hand], episodes: list[dict]) -> None:
     """One finalised LeRobot dataset of ``episodes`` (schema arrays), recorded on ``hands`` (one per
-    episode); its embodiments file, written last, marks it complete."""
+    episode); its embodiments file, written last, marks it complete. Each episode goes to LeRobot whole
+    (``save_episode(episode_data=...)``), the same rows ``add_frame`` per frame would give, without
+    validating every frame one by one (the arrays come from :func:`~lerobot_get.datasets.schema.empty_frames`)."""
     from lerobot.datasets import LeRobotDataset
 
     if root.exists():
@@ -128,9 +155,12 @@ def write_part(root: Path, repo_id: str, hands: list[Hand], episodes: list[dict]
                                     use_videos=False)
     try:
         for episode in episodes:
-            for t in range(len(episode["action"])):
-                dataset.add_frame({k: v[t] for k, v in episode.items()} | {"task": TASK_DESCRIPTION})
-            dataset.save_episode()
+            length = len(episode["action"])
+            dataset.save_episode(episode_data={
+                **{k: np.asarray(v, dtype=np.float32) for k, v in episode.items()}, "size": length,
+                "task": [TASK_DESCRIPTION] * length, "episode_index": dataset.meta.total_episodes,
+                "frame_index": np.arange(length), "timestamp": np.arange(length) / FPS,
+                "index": None, "task_index": None})  # keys LeRobot's check wants; save_episode fills them
     finally:
         dataset.finalize()
     write_embodiments(root, DemoEmbodiments.of_episodes(hands))
@@ -150,6 +180,45 @@ def _check_settings(out: Path, settings: dict) -> None:
         write_atomic(path, json.dumps(settings, indent=1))
 
 
+def _collect_group(hands: list[Hand], todo: dict[str, list[int]], experts: dict[str, Path], out: Path, repo_id: str,
+                   config: CollectConfig, summary: dict, bar: tqdm, progress: bool, actor) -> None:
+    """Simulate the missing rounds of ``hands`` side by side, round by round, writing each hand's part as
+    its round ends; per-hand yaw, drops and env seconds add up in ``summary["hands"]``."""
+    if not hands:
+        return
+    task_config = TaskConfig(physics=config.physics, episode_steps=config.episode_steps,
+                             randomization=Randomization(enabled=True, pushes=False))
+    total = config.episodes()
+    tasks = []
+    try:
+        for hand in hands:
+            grasps = load_grasps(hand, config.physics, threads=config.threads, progress=progress)
+            tasks.append(CubeRotation(hand, grasps, config.num_envs, task_config, seed=config.seed,
+                                      threads=config.threads, auto_reset=False))
+        policies = [ExpertPolicy.load(experts[h.id], config.num_envs, h) for h in hands]
+        for r in sorted({r for h in hands for r in todo[h.id]}):
+            members = [i for i, h in enumerate(hands) if r in todo[h.id]]
+            count = min(config.num_envs, total - r * config.num_envs)
+            bar.set_postfix(hands=f"{hands[members[0]].id}..{hands[members[-1]].id}", round=r)
+            t0 = time.perf_counter()
+            results = rollout_round([tasks[i] for i in members], [policies[i] for i in members],
+                                    [(config.seed, hand_code(hands[i].id), r) for i in members], [count] * len(members),
+                                    config.action_noise, actor([tasks[i] for i in members]) if actor else None)
+            summary["sim_s"] += time.perf_counter() - t0
+            for i, (episodes, round_stats) in zip(members, results, strict=True):
+                t1 = time.perf_counter()
+                write_part(part_dir(out, hands[i], r), repo_id, [hands[i]] * len(episodes), episodes)
+                summary["write_s"] += time.perf_counter() - t1
+                summary["frames_written"] += sum(len(e["action"]) for e in episodes)
+                stats = summary["hands"][hands[i].id]
+                for k in ("yaw", "drops", "env_seconds"):
+                    stats[k] += round_stats[k]
+                bar.update(count)
+    finally:
+        for task in tasks:
+            task.close()
+
+
 def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config: CollectConfig = CollectConfig(),
             repo_id: str | None = None, progress: bool = True, actor=None, actor_id: str | None = None) -> dict:
     """Collect ``config.hours`` of expert demonstrations per hand into the dataset ``out``. Returns a
@@ -157,8 +226,9 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     (of the hand as it was driven: with ``actor``, the student's score on the round's episodes).
 
     Args:
-        actor: DAgger, optional: ``actor(task)`` gives the policy that drives the hand in ``task``
-            (see :func:`rollout_round`); the expert still labels every frame.
+        actor: DAgger, optional: ``actor(tasks)`` gives the policy that drives the hands of ``tasks`` (up
+            to ``HANDS_PER_BATCH`` at a time; a :class:`~lerobot_get.sim.evaluate.HandsPolicy`, e.g.
+            ``eval.sim_policy.hands_policy_factory``'s); the expert still labels every frame.
         actor_id: what identifies the actor for resuming (e.g. a hash of its weights).
     """
     import datasets
@@ -173,44 +243,24 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     settings = {"hands": [h.id for h in hands], "config": asdict(config),
                 "experts": {h.id: file_sha256(experts[h.id]) for h in hands}, "actor": actor_id}
     _check_settings(out, settings)
-    task_config = TaskConfig(physics=config.physics, episode_steps=config.episode_steps,
-                             randomization=Randomization(enabled=True, pushes=False))
     total = config.episodes()
     summary = {"hands": {}, "sim_s": 0.0, "write_s": 0.0, "frames_written": 0}
     bar = tqdm(total=total * len(hands), desc="demos", unit="episode", disable=None if progress else True)
-    for hand in hands:
-        done = [r for r in range(config.rounds()) if (part_dir(out, hand, r) / EMBODIMENTS_FILE).exists()]
-        bar.update(min(len(done) * config.num_envs, total))
-        todo = [r for r in range(config.rounds()) if r not in done]
-        stats = {"yaw": 0.0, "drops": 0, "env_seconds": 0.0, "rounds_resumed": len(done)}
-        if todo:
-            grasps = load_grasps(hand, config.physics, threads=config.threads, progress=progress)
-            task = CubeRotation(hand, grasps, config.num_envs, task_config, seed=config.seed,
-                                threads=config.threads, auto_reset=False)
-            policy = ExpertPolicy.load(experts[hand.id], config.num_envs, hand)
-            driver = actor(task) if actor is not None else None
-            try:
-                for r in todo:
-                    count = min(config.num_envs, total - r * config.num_envs)
-                    bar.set_postfix(hand=hand.id, round=r)
-                    t0 = time.perf_counter()
-                    episodes, round_stats = rollout_round(task, policy, (config.seed, hand_code(hand.id), r), count,
-                                                          config.action_noise, driver)
-                    t1 = time.perf_counter()
-                    write_part(part_dir(out, hand, r), repo_id, [hand] * len(episodes), episodes)
-                    summary["sim_s"] += t1 - t0
-                    summary["write_s"] += time.perf_counter() - t1
-                    summary["frames_written"] += sum(len(e["action"]) for e in episodes)
-                    for k in ("yaw", "drops", "env_seconds"):
-                        stats[k] += round_stats[k]
-                    bar.update(count)
-            finally:
-                task.close()
+    for first in range(0, len(hands), HANDS_PER_BATCH):
+        group = hands[first:first + HANDS_PER_BATCH]
+        todo = {}
+        for hand in group:
+            done = [r for r in range(config.rounds()) if (part_dir(out, hand, r) / EMBODIMENTS_FILE).exists()]
+            bar.update(min(len(done) * config.num_envs, total))
+            todo[hand.id] = [r for r in range(config.rounds()) if r not in done]
+            summary["hands"][hand.id] = {"yaw": 0.0, "drops": 0, "env_seconds": 0.0, "rounds_resumed": len(done)}
+        _collect_group([h for h in group if todo[h.id]], todo, experts, out, repo_id, config, summary, bar,
+                       progress, actor)
+    for stats in summary["hands"].values():
         seconds, yaw, drops = stats.pop("env_seconds"), stats.pop("yaw"), stats.pop("drops")
         if seconds:  # demo quality of the rounds simulated now
             stats.update(deg_per_s=round(math.degrees(yaw / seconds), 2),
                          drops_per_min=round(drops / (seconds / 60), 3))
-        summary["hands"][hand.id] = stats
     bar.close()
     roots = [part_dir(out, h, r) for h in hands for r in range(config.rounds())]
     t0 = time.perf_counter()

@@ -63,7 +63,7 @@ def bench_distill(policy: str | Path, hands: list[str], envs: int = 32, steps: i
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         summary = collect(driven, {h.id: experts / h.id / "policy.pt" for h in driven}, Path(tmp) / "demos", config,
-                          progress=False, actor=policy_factory(spec), actor_id="bench")
+                          progress=False, actor=hands_policy_factory(spec), actor_id="bench")
         collect_s = time.perf_counter() - start
     frames = summary["frames"]
     training = {"small": {f"batch_{b}": bench_preset("small", b, train_seconds) for b in (64, 256)},
@@ -76,7 +76,11 @@ def bench_distill(policy: str | Path, hands: list[str], envs: int = 32, steps: i
             "scoring": {"steps_per_s": scoring, "ratio_to_sim": round(scoring / sim_only, 3)},
             "scoring_one_hand_at_a_time": {"steps_per_s": one_by_one, "ratio_to_sim": round(one_by_one / sim_only, 3)},
             "collection": {"steps_per_s": round(frames / collect_s, 1),
-                           "ratio_to_sim": round(frames / collect_s / sim_only, 3), "hands": [h.id for h in driven],
+                           "ratio_to_sim": round(frames / collect_s / sim_only, 3),
+                           # the rollouts alone (student + experts + simulator), without LeRobot's writer
+                           "rollout_steps_per_s": round(frames / summary["sim_s"], 1),
+                           "rollout_ratio_to_sim": round(frames / summary["sim_s"] / sim_only, 3),
+                           "hands": [h.id for h in driven],
                            "frames": frames, "sim_s": summary["sim_s"], "write_s": summary["write_s"],
                            "merge_s": summary["merge_s"]},
             "training": training}

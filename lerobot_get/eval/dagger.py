@@ -126,7 +126,7 @@ def _collect_round(config: DaggerConfig, r: int, student: Path, train: list[str]
     """Round r's data: ``student`` drives every training hand, the experts label; returns the summary
     (its per-hand deg/s is the student's score on the training hands, as driven)."""
     from lerobot_get.datasets.collect import CollectConfig, collect
-    from lerobot_get.eval.sim_policy import policy_factory
+    from lerobot_get.eval.sim_policy import hands_policy_factory
 
     folder = _round_dir(Path(config.out), r)
     summary_path = folder / "collect.json"
@@ -141,7 +141,7 @@ def _collect_round(config: DaggerConfig, r: int, student: Path, train: list[str]
                                    threads=config.threads)
     start = time.perf_counter()
     summary = collect(hands, experts, demos, collect_config, repo_id=f"local/dagger_round{r}", progress=False,
-                      actor=policy_factory(f"get:{student}"), actor_id=file_sha256(student / "model.safetensors"))
+                      actor=hands_policy_factory(f"get:{student}"), actor_id=file_sha256(student / "model.safetensors"))
     summary["wall_s"] = round(time.perf_counter() - start, 1)
     write_atomic(summary_path, json.dumps(summary, indent=1))
     return summary

@@ -143,7 +143,8 @@ def test_an_interrupted_collection_resumes_to_the_same_dataset(demos, tmp_path, 
     with pytest.raises(DemoError, match="other settings"):
         collect(hands, _experts("001", "009"), out, CollectConfig(**{**SMALL.__dict__, "seed": 1}), progress=False)
     summary = collect(hands, _experts("001", "009"), out, SMALL, progress=False)
-    assert summary["hands"]["001"]["rounds_resumed"] == 2 and summary["hands"]["009"]["rounds_resumed"] == 0
+    # parts are written round by round across the hands: 001 r0, 009 r0, then 001 r1 died
+    assert summary["hands"]["001"]["rounds_resumed"] == 1 and summary["hands"]["009"]["rounds_resumed"] == 1
     assert demo_info(out) == demo_info(root)
     fresh, resumed = _frames(root), _frames(out)
     for key in FEATURES:
@@ -272,7 +273,7 @@ def test_collect_cli_errors(tmp_path, capsys):
 
 def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasps, tmp_path):
     from lerobot_get.conventions import ACTION_SCALE
-    from lerobot_get.eval.sim_policy import policy_factory
+    from lerobot_get.eval.sim_policy import hands_policy_factory
     from lerobot_get.experts.policy import ExpertPolicy
     from lerobot_get.policies.get import GETPolicy
     from lerobot_get.policies.get.bench import policy_config
@@ -285,10 +286,10 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
     try:
         expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
         GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
-        runs = {noise: collect_module.rollout_round(task, expert, (0, 1, 0), 2, action_noise=noise)[0]
+        runs = {noise: collect_module.rollout_round([task], [expert], [(0, 1, 0)], [2], action_noise=noise)[0][0]
                 for noise in (0.0, 0.3)}
-        student = collect_module.rollout_round(task, expert, (0, 1, 0), 2,
-                                               actor=policy_factory(f"get:{tmp_path / 'student'}")(task))[0]
+        student = collect_module.rollout_round([task], [expert], [(0, 1, 0)], [2],
+                                               actor=hands_policy_factory(f"get:{tmp_path / 'student'}")([task]))[0][0]
     finally:
         task.close()
     clean, noisy = runs[0.0][0], runs[0.3][0]
@@ -314,7 +315,8 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
 
 
 def test_no_silent_duplicates(demos, tmp_path, capsys):
-    """A hand named twice, a dataset merged with itself, --out inside an input: refused, one line, nothing written."""
+    """A hand named twice, a dataset merged with itself or a copy of it, --out inside an input: refused, one line,
+    nothing written."""
     root, _ = demos
     assert main(["demos", "collect", "--hands", "001", "1", "--hours", "0.01", "--out", str(tmp_path / "x")]) == 2
     assert capsys.readouterr().err == ("lerobot-get: error: hand 001 is given twice ('001' and '1'); "
@@ -326,6 +328,11 @@ def test_no_silent_duplicates(demos, tmp_path, capsys):
         assert main(["demos", "merge", *map(str, twice), "--out", str(tmp_path / "m")]) == 2
         err = capsys.readouterr().err
         assert "is given twice" in err and "would duplicate every episode" in err and len(err.splitlines()) == 1
+    copy = _copy(root, tmp_path)
+    assert main(["demos", "merge", str(root), str(copy), "--out", str(tmp_path / "m")]) == 2
+    assert capsys.readouterr().err == (f"lerobot-get: error: {copy} holds the same episodes as {root} (identical "
+                                       "meta/ and data files): merging a dataset with a copy of itself would "
+                                       "duplicate every episode\n")
     inside = root / "merged"
     assert main(["demos", "merge", str(root), "--out", str(inside)]) == 2
     assert f"--out {inside} is inside the input dataset {root}" in capsys.readouterr().err
@@ -382,3 +389,40 @@ def test_ctrl_c_says_what_stopped_and_how_to_resume(tmp_path, capsys, monkeypatc
     assert main(["demos", "collect", "--hands", "001", "--hours", "0.01", "--out", str(out)]) == 130
     assert capsys.readouterr().err == (f"lerobot-get: interrupted: demos collect stopped; run the same command "
                                        f"again: it resumes from {out}.parts/\n")
+
+
+def test_a_hands_episodes_do_not_depend_on_the_hands_simulated_beside_it(tmp_path):
+    from lerobot_get.eval.sim_policy import hands_policy_factory
+    from lerobot_get.experts.policy import ExpertPolicy
+    from lerobot_get.policies.get import GETPolicy
+    from lerobot_get.policies.get.bench import policy_config
+    from lerobot_get.sim.grasps import load_grasps
+    from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
+
+    config = TaskConfig(episode_steps=15, randomization=Randomization(enabled=True, pushes=False))
+    hands = [get_hand("001"), get_hand("009")]
+    GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")
+    student = hands_policy_factory(f"get:{tmp_path / 'student'}")
+
+    def rounds(ids, actor):
+        tasks = [CubeRotation(h, load_grasps(h, "fast", threads=1, progress=False), 3, config, seed=0, threads=1,
+                              auto_reset=False) for h in hands if h.id in ids]
+        try:
+            experts = [ExpertPolicy.load(_experts(t.hand.id)[t.hand.id], 3, t.hand) for t in tasks]
+            seeds = [(0, hand_code(t.hand.id), 0) for t in tasks]
+            return collect_module.rollout_round(tasks, experts, seeds, [3] * len(tasks), 0.2,
+                                                student(tasks) if actor else None)
+        finally:
+            for task in tasks:
+                task.close()
+
+    for actor in (False, True):
+        together, alone = rounds({"001", "009"}, actor), rounds({"009"}, actor)
+        assert together[1][1]["env_seconds"] == alone[0][1]["env_seconds"]
+        for key in FEATURES:
+            for beside, single in zip(together[1][0], alone[0][0], strict=True):
+                if actor:  # the student's arithmetic on 6 envs instead of 3: equal to float32 rounding
+                    np.testing.assert_allclose(beside[key], single[key], atol=1e-4, err_msg=key)
+                else:      # the experts and DART noise are per hand: bit for bit
+                    assert np.array_equal(beside[key], single[key]), key
+        assert not np.allclose(together[0][0][0]["observation.state"][-1], together[1][0][0]["observation.state"][-1])
