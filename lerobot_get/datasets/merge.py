@@ -15,6 +15,7 @@ from lerobot_get.datasets.embodiments import (
     write_embodiments,
 )
 from lerobot_get.datasets.schema import FEATURES
+from lerobot_get.files import folder_sha256
 
 PAPER = "https://arxiv.org/abs/2407.15002"
 CITATION = """@article{patel2024getzero,
@@ -42,9 +43,14 @@ def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = 
                                 "would duplicate every episode")
         if out.resolve().is_relative_to(root.resolve()):
             raise DemoError(f"--out {out} is inside the input dataset {root}: the merge would write into what it reads")
-    embodiments, fps = None, {}
+    embodiments, fps, contents = None, {}, {}
     for root in roots:
         part, _ = check_dataset(root)
+        content = folder_sha256(root)  # a copy is the same dataset: its episodes would be there twice
+        if content in contents:
+            raise DemoError(f"{root} holds the same episodes as {contents[content]} (identical meta/ and data files): "
+                            "merging a dataset with a copy of itself would duplicate every episode")
+        contents[content] = root
         fps[root] = dataset_fps(root)
         if len(set(fps.values())) > 1:
             raise DemoError(f"{root} is recorded at {fps[root]} fps, {roots[0]} at {fps[roots[0]]}: "
