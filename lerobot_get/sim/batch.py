@@ -18,6 +18,7 @@ from lerobot_get.sim.scene import CUBE_SIZE
 
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 CONTROL = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_XFRC_APPLIED
+MAX_QVEL = 100.0  # rad/s (m/s for the cube): a joint or the cube this fast has blown up
 
 
 class BatchSim:
@@ -65,12 +66,21 @@ class BatchSim:
         self._runner.close()
 
     def step(self, ctrl: np.ndarray, cube_force: np.ndarray | None, substeps: int,
-             max_qvel: float = 100.0) -> np.ndarray:
+             max_qvel: float = MAX_QVEL) -> np.ndarray:
         """Advance every env by ``substeps`` physics steps under constant ``ctrl`` (envs, nu) and cube force.
 
-        Returns the envs that blew up (non-finite state, |qvel| > ``max_qvel``, or MuJoCo's own reset of
-        an unstable step, which shows as the clock falling behind); their rows are made finite, for the
-        caller to reset.
+        Returns the envs that went unstable, (envs,) bool: a MuJoCo warning, a non-finite state or
+        |qvel| > ``max_qvel``; their rows are made finite, for the caller to reset.
+
+        MuJoCo's warnings (every ``mjtWarning``: bad qpos/qvel/qacc, singular inertia, full contact or
+        constraint buffers) are read through ``mujoco.rollout``, which clears an env's counters
+        (``data.warning[i].number``) when it starts the env and stops the env before the next physics
+        step once any is non-zero, its remaining states copies of the last. So an env that warned ends
+        with its clock short of this control step's end, and one whose qpos/qvel/qacc went bad was also
+        reset by MuJoCo (clock back near 0): the one clock comparison covers both, for every env at
+        once, at no cost beyond the comparison. Not seen: a warning raised in the very last physics
+        step of the call that leaves a finite state (singular inertia, a full constraint buffer); the
+        next call starts from that state, where the same cause warns again in its first step.
         """
         control, out = self._buffer(substeps)
         control[:, :, : self.model.nu] = ctrl[:, None, :]
@@ -84,7 +94,8 @@ class BatchSim:
                              state=out, skip_checks=True)
         self.state[:] = out[:, -1]
         state = self.state
-        diverged = (~np.isfinite(state).all(axis=1) | (state[:, 0] < expected_time - 1e-9)
+        warned = state[:, 0] < expected_time - 1e-9  # rollout stopped the env at a MuJoCo warning
+        diverged = (warned | ~np.isfinite(state).all(axis=1)
                     | (np.abs(state[:, self.qvel]) > max_qvel).any(axis=1))  # NaN: caught by isfinite
         if diverged.any():
             state[diverged] = np.nan_to_num(state[diverged], nan=0.0, posinf=0.0, neginf=0.0)
@@ -137,8 +148,10 @@ class BatchSim:
         return m
 
     def forward(self, env: int) -> mujoco.MjData:
-        """An MjData at env ``env``'s current state, after mj_forward (contacts, positions); for offline checks."""
+        """An MjData at env ``env``'s current state, after mj_forward (contacts, positions); for offline checks.
+        Its warning counters (``data.warning.number``) are this forward's alone."""
         data = self._const_data
         mujoco.mj_setState(self.models[env], data, self.state[env], STATE)
+        data.warning.number[:] = 0
         mujoco.mj_forward(self.models[env], data)
         return data

@@ -1,8 +1,10 @@
 """Per-hand grasp cache: stable in-palm cube grasps that episodes start from (GET-Zero's protocol).
 
 For each cube-scale bucket: canonical pose + U(±0.25) rad, a cube of that scale on the palm with a
-random yaw, the PD targets held (slightly closed) for 50 control steps; a grasp is kept when nothing diverged, the cube
-is still in the hand, and at least two fingertips touch it. Cached on disk by a hash of the scene.
+random yaw, the PD targets held (slightly closed) for 50 control steps; a grasp is kept when the cube is still in the
+hand and at least two fingertips touch it. Cached on disk by a hash of the scene. A hand whose search goes unstable
+in any attempt (a MuJoCo warning, a non-finite state, a blow-up) gets no cache: its description cannot be simulated
+as written, and the attempts that happened to stay finite would only hide that.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from lerobot_get.errors import SimError
 from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import user_home
-from lerobot_get.sim.batch import BatchSim
+from lerobot_get.sim.batch import MAX_QVEL, BatchSim
 from lerobot_get.sim.scene import CUBE_MASS, CUBE_SIZE, PHYSICS, build_scene
 from lerobot_get.sim.task import SCALE_BUCKETS
 
@@ -114,23 +116,31 @@ def generate_grasps(hand: Hand, physics: str = "fast", search: GraspSearch = Gra
     # grasp settles puts them on it (40-65%). Episodes then start with the targets at the settled angles.
     targets = np.clip(q0 + search.closure * hand.flexion_mask, hand.lower, hand.upper)
     substeps = PHYSICS[physics].substeps
-    alive = np.ones(n, dtype=bool)
-    for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step",
-                  disable=None if progress else True, leave=False):
-        alive &= ~sim.step(targets, None, substeps)
-    alive &= sim.state[:, sim.cube_pos_index[2]] > cube_pos[:, 2] - search.max_sink
+    diverged = np.zeros(n, dtype=bool)
+    try:
+        for _ in tqdm(range(search.hold_steps), desc=f"grasps {hand.id}", unit="step",
+                      disable=None if progress else True, leave=False):
+            diverged |= sim.step(targets, None, substeps)
+        alive = ~diverged & (sim.state[:, sim.cube_pos_index[2]] > cube_pos[:, 2] - search.max_sink)
 
-    fingertips = {m.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
-    need = min(search.min_fingertips, len(fingertips))
-    cube_body = m.body("cube").id
-    for i in np.flatnonzero(alive):
-        alive[i] = len(touching_bodies(m, sim.forward(i), cube_body) & fingertips) >= need
+        fingertips = {m.body(link.name).id for link in hand.links if link.kind in FINGERTIP_KINDS}
+        need = min(search.min_fingertips, len(fingertips))
+        cube_body = m.body("cube").id
+        for i in np.flatnonzero(alive):
+            data = sim.forward(i)
+            diverged[i] = data.warning.number.any()
+            alive[i] = not diverged[i] and len(touching_bodies(m, data, cube_body) & fingertips) >= need
+        rows = sim.grasp_rows()
+    finally:
+        sim.close()
+    if diverged.any():
+        raise SimError(f"hand {hand.id}: MuJoCo went unstable in {int(diverged.sum())} of {n} grasp-search "
+                       f"attempts ({physics} physics: a MuJoCo warning, a non-finite state or |qvel| > {MAX_QVEL:g}), "
+                       "so it gets no grasp cache; check its description's joint origins, axes and limits")
 
     # Fingers closed onto a joint limit sit a few mrad past it (soft limits): store them at the limit.
-    rows = sim.grasp_rows()
     rows[:, : hand.dof] = np.clip(rows[:, : hand.dof], hand.lower, hand.upper)
     grasps = {s: rows[alive & (scales == s)] for s in SCALE_BUCKETS}
-    sim.close()
     empty = [s for s, g in grasps.items() if len(g) == 0]
     if empty:
         raise SimError(f"hand {hand.id}: no stable grasp found for cube scale {empty[0]} in {search.attempts} "

@@ -13,7 +13,7 @@ import numpy as np
 
 from lerobot_get.conventions import CONTROL_DT, PHASE_PERIOD_S, gait_phase, next_target
 from lerobot_get.hands.spec import Hand
-from lerobot_get.sim.batch import BatchSim
+from lerobot_get.sim.batch import MAX_QVEL, BatchSim
 from lerobot_get.sim.scene import PHYSICS, build_scene
 
 SCALE_BUCKETS = (0.9, 0.95, 1.0, 1.05, 1.1)  # cube scales of the grasp cache; env i uses bucket i % 5
@@ -75,7 +75,7 @@ class TaskConfig:
     phase_period: float = PHASE_PERIOD_S  # s
     drop_height: float = 0.4  # world z of the cube centre below which it counts as dropped (palm at 0.5)
     lost_distance: float = 0.3  # m between cube and palm beyond which the cube is off the hand: dropped
-    max_qvel: float = 100.0  # |qvel| beyond this is a blow-up
+    max_qvel: float = MAX_QVEL  # |qvel| beyond this is a blow-up
     reward: RewardWeights = field(default_factory=RewardWeights)
     randomization: Randomization = field(default_factory=Randomization)
 

@@ -1,15 +1,19 @@
 """The cube-rotation task: action convention, observations, reward terms, yaw metric, resets, divergence."""
 
+import warnings
 from contextlib import closing
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 import pytest
 
 from lerobot_get.conventions import ACTION_SCALE, CONTROL_DT
-from lerobot_get.errors import ActionError
+from lerobot_get.errors import ActionError, SimError
 from lerobot_get.hands import get_hand
 from lerobot_get.hands.base import base_hand
+from lerobot_get.hands.spec import Hand
+from lerobot_get.sim.batch import BatchSim
 from lerobot_get.sim.grasps import (
     FINGERTIP_KINDS,
     GraspSearch,
@@ -18,6 +22,7 @@ from lerobot_get.sim.grasps import (
     load_grasps,
     touching_bodies,
 )
+from lerobot_get.sim.scene import PHYSICS, build_scene
 from lerobot_get.sim.task import (
     SCALE_BUCKETS,
     TRAINING_CUBES_PER_SCALE,
@@ -197,6 +202,62 @@ def test_divergence_resets_only_that_env_and_is_bounded(task):
     assert (task.progress[:2] == 0).all() and (task.progress[2:] == 1).all()
     obs, reward, *_ = task.step(np.zeros((6, task.dof)))
     assert np.isfinite(obs).all() and np.isfinite(reward).all()
+
+
+def _far_joint(hand_id: str, joint: str, metres: float):
+    """The hand with one joint ``metres`` from its parent link's frame along each axis: far past what
+    ``hand add`` accepts (MAX_JOINT_OFFSET_M), built directly to reach the simulator's own guard."""
+    hand = get_hand(hand_id)
+    joints = tuple(replace(j, origin_xyz=(metres,) * 3) if j.name == joint else j for j in hand.joints)
+    return Hand(id=f"{hand_id}-far{joint}", joints=joints, links=hand.links, dfs_order=hand.dfs_order)
+
+
+def _huge_gains(spec):
+    model = spec.compile()
+    model.actuator_gainprm[:, 0], model.actuator_biasprm[:, 1] = 1e14, -1e14
+    model.actuator_forcelimited[:] = 0
+    return model
+
+
+def _tiny_arena(spec):
+    spec.memory = 20_000  # bytes: too few for the grasp's contacts' constraints
+    return spec.compile()
+
+
+@pytest.mark.parametrize("hand_id, make_model, warning", [
+    ("139", _huge_gains, mujoco.mjtWarning.mjWARN_BADQACC),
+    ("139", _tiny_arena, mujoco.mjtWarning.mjWARN_CNSTRFULL),
+    ("001-far0", lambda spec: spec.compile(), mujoco.mjtWarning.mjWARN_INERTIA),
+])
+def test_mujoco_warnings_are_divergences(small_grasps, hand_id, make_model, warning):
+    hand = _far_joint("001", "0", 1e9) if hand_id == "001-far0" else get_hand(hand_id)
+    row = small_grasps("139" if hand_id == "139" else "001")[1.0][0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the bindings also report a compile-time warning as a UserWarning
+        model = make_model(build_scene(hand))
+    sim = BatchSim(model, 3, hand.joint_names, threads=1)
+    try:
+        sim.set_grasps(np.arange(3), np.tile(row, (3, 1)))
+        # the same control step on one plain MjData: MuJoCo counts the warning there
+        data = mujoco.MjData(model)
+        mujoco.mj_setState(model, data, sim.state[0], mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        data.ctrl[:] = row[: hand.dof]
+        mujoco.mj_step(model, data, nstep=PHYSICS["fast"].substeps)
+        assert data.warning[warning].number > 0
+        diverged = sim.step(np.tile(row[: hand.dof], (3, 1)), None, PHYSICS["fast"].substeps)
+        assert diverged.all() and np.isfinite(sim.state).all()
+    finally:
+        sim.close()
+
+
+def test_grasp_search_that_goes_unstable_writes_no_cache(user_home):
+    # A 1,500 km link: MuJoCo warns (bad qacc) in some attempts and not others, which used to drop the
+    # unstable ones and keep the cache the rest made.
+    hand, search = _far_joint("001", "3", 1.5e6), GraspSearch(attempts=8)
+    with pytest.raises(SimError, match=r"^hand 001-far3: MuJoCo went unstable in \d+ of 40 grasp-search attempts "
+                                       r"\(fast physics: a MuJoCo warning, .*no grasp cache"):
+        load_grasps(hand, search=search, progress=False)
+    assert not cache_path(hand, "fast", search).exists()
 
 
 def test_same_seed_same_rollout(small_grasps):
