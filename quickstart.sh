@@ -39,7 +39,7 @@ GET=checkpoints/policies/get
 echo; echo "== the shipped GET ($GET) on hand 139, which it never saw: lerobot-eval, then lerobot-rollout on its twin"
 rm -rf "$OUT/get_eval"
 lerobot lerobot-eval "avg_sum_reward|pc_success" --policy.path="$GET" --env.type=leap_cube --env.hand=139 \
-    --env.episode_length=200 --eval.n_episodes=1 --eval.batch_size=1 --policy.device=cpu --output_dir="$OUT/get_eval"
+    --env.reward=deg_per_s --env.episode_length=200 --eval.n_episodes=1 --eval.batch_size=1 --policy.device=cpu --output_dir="$OUT/get_eval"
 lerobot lerobot-rollout "Robot connected|Duration limit|Rollout finished" --robot.type=leap_hand --robot.backend=sim \
     --robot.hand=139 --policy.path="$GET" --fps=20 --duration=5 --device=cpu --return_to_initial_position=false
 echo; echo "== zero-shot on the paper split: the shipped GET (36 training hands) and ET and GET of 10 training hands, 2 hands of each category (32 envs x 20 s each), experts beside them"

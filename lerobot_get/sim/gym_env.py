@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 
 from lerobot_get.conventions import (
+    CONTROL_DT,
     ENV_KEYS,
     FPS,
     OBSERVATION_FEATURES,
@@ -28,14 +29,22 @@ from lerobot_get.sim.render import TaskRenderer
 from lerobot_get.sim.scene import PHYSICS
 from lerobot_get.sim.task import SCALE_BUCKETS, CubeRotation, Randomization, TaskConfig
 
+# "task": the RL training reward; "deg_per_s": the paper's metric per episode, so that lerobot-eval's
+# avg_sum_reward reads as deg/s (an episode that drops keeps the yaw it made, over the full episode).
+REWARDS = ("task", "deg_per_s")
+
 
 class LeapCubeRotateEnv(gym.Env):
     metadata = {"render_modes": ["rgb_array"], "render_fps": FPS}
 
     def __init__(self, hand: str = "001", physics: str = "fast", randomize: bool = True, pushes: bool = False,
-                 episode_steps: int = 400, render_mode: str | None = None, width: int = 320, height: int = 240):
+                 episode_steps: int = 400, render_mode: str | None = None, width: int = 320, height: int = 240,
+                 reward: str = "task"):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if reward not in REWARDS:
+            raise ValueError(f"reward must be one of {', '.join(REWARDS)}, got {reward!r}")
+        self.reward = reward
         if physics not in PHYSICS:
             raise ValueError(f"unknown physics setting {physics!r} (choose from {', '.join(PHYSICS)})")
         self.hand = get_hand(hand)
@@ -88,6 +97,8 @@ class LeapCubeRotateEnv(gym.Env):
         if action.shape != (SLOTS,):
             raise ValueError(f"action must have {SLOTS} values (one per motor id), got shape {action.shape}")
         _, reward, terminated, truncated, info = self._task.step(from_slots(action, self.slots)[None])
+        if self.reward == "deg_per_s":  # an episode's sum is its yaw (deg) over the episode's full length (s)
+            reward = np.degrees(info["yaw_step"]) / (self._max_episode_steps * CONTROL_DT)
         out = {"is_success": bool(info["is_success"][0]), "yaw_rate": float(self._task.yaw_rate[0]),
                "dropped": bool(info["dropped"][0]), "diverged": bool(info["diverged"][0])}
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), out

@@ -69,9 +69,9 @@ def test_bias_tables_and_masks():
     rows = _rows("139")
     bias = model.attention_bias
     masks = bias(rows["spd"], rows["parent_distance"], rows["child_distance"], rows["mask"])
-    assert len(masks) == config.n_layers and masks[0].shape == (1, config.n_heads, 16, 16)
+    assert len(masks) == config.n_layers and masks[0].shape == (config.n_heads, 1, 16, 16)  # heads-major
     present = rows["mask"][0]
-    assert torch.isinf(masks[0][0, :, :, ~present]).all() and torch.isfinite(masks[0][0][:, :, present]).all()
+    assert torch.isinf(masks[0][:, 0, :, ~present]).all() and torch.isfinite(masks[0][:, 0][:, :, present]).all()
     hand = get_hand("139")
     graph = embodiment_graph(hand)
     slots = [int(j) for j in hand.joint_names]
@@ -85,7 +85,7 @@ def test_bias_tables_and_masks():
     layer, head = 2, 1
     expected = (bias.spd.weight[spd + 1] + bias.parent.weight[parent] + bias.child.weight[0]).view(
         config.n_layers, config.n_heads)
-    assert torch.allclose(masks[layer][0, head, i, j], expected[layer, head])
+    assert torch.allclose(masks[layer][head, 0, i, j], expected[layer, head])
     assert torch.all(bias.spd.weight[0] == 0) and torch.all(bias.parent.weight[0] == 0)
     assert 0.005 < bias.spd.weight[1:].std() < 0.05  # N(0, 0.02)
 
@@ -276,8 +276,8 @@ def test_lerobot_train_then_eval_through_the_real_cli(trained_get, tmp_path):
     assert config["type"] == "get" and set(config["input_features"]) >= {"observation.state", "observation.hand_index"}
     eval_out = tmp_path / "eval"
     result = run_lerobot("lerobot-eval", f"--policy.path={checkpoint}", "--env.type=leap_cube", "--env.hand=139",
-                         "--env.episode_length=20", "--eval.n_episodes=1", "--eval.batch_size=1", "--policy.device=cpu",
-                         f"--output_dir={eval_out}", cwd=tmp_path)
+                         "--env.reward=deg_per_s", "--env.episode_length=20", "--eval.n_episodes=1",
+                         "--eval.batch_size=1", "--policy.device=cpu", f"--output_dir={eval_out}", cwd=tmp_path)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     info = json.loads((eval_out / "eval_info.json").read_text())
     assert info["overall"]["n_episodes"] == 1 and np.isfinite(info["overall"]["avg_sum_reward"])
@@ -369,6 +369,7 @@ def _dense_forward(model, rows, x):
     if model.dfs_embedding is not None:
         h = h + model.dfs_embedding(rows["dfs_position"])
     for layer, mask in zip(model.layers, masks, strict=True):
+        mask = mask.transpose(0, 1)  # (B, heads|1, N|1, N)
         d = h.shape[-1]
         q, k, v = layer.qkv(layer.norm_attention(h)).view(b, n, 3, layer.heads, d // layer.heads).permute(2, 0, 3, 1, 4)
         attended = torch.softmax(q @ k.transpose(-1, -2) / (d // layer.heads) ** 0.5 + mask, -1) @ v
@@ -379,6 +380,9 @@ def _dense_forward(model, rows, x):
 
 
 def test_packed_tokens_equal_the_dense_computation():
+    """The packed, heads-major path against the math written out on all 16 slots, fp32: outputs and
+    every parameter's gradient within 1e-5. Only the order of fp32 sums differs (packed vs dense matmuls,
+    the mask added inside ``baddbmm``): ~1e-7 relative per op, through 4 layers on values of order 1."""
     for name in ("GET", "ET+DFS"):
         model, _ = _model(name, self_model=True)
         rows = _rows("001", "139", "204", "585", "009", "139")  # 16, 11, 8, 10, 14 joints; a hand twice
@@ -389,6 +393,41 @@ def test_packed_tokens_equal_the_dense_computation():
         assert torch.allclose(action, dense_action, atol=1e-5) and torch.allclose(fk, dense_fk, atol=1e-5), name
         alone, _ = _run(model, _rows("204"), x[2:3])  # a sample's output does not depend on its batch
         assert torch.allclose(alone, action[2:3], atol=1e-5), name
+        model.train()  # dropout 0: training computes the same, and so do the gradients
+        grads = []
+        for forward in (model, lambda *a: _dense_forward(model, rows, x)):
+            model.zero_grad()
+            action, fk = forward(x, rows["mask"], rows["spd"], rows["parent_distance"], rows["child_distance"],
+                                 rows["dfs_position"])
+            ((action - 0.3) ** 2 + fk.square().sum(-1)).sum().backward()
+            grads.append({k: p.grad.clone() for k, p in model.named_parameters() if p.grad is not None})
+        assert grads[0].keys() == grads[1].keys(), name
+        assert (name == "GET") == any("attention_bias" in k for k in grads[0]), name  # ET+DFS has no bias tables
+        for key, grad in grads[0].items():
+            assert torch.allclose(grad, grads[1][key], atol=1e-5), (name, key)
+
+
+def test_cpu_dropout_drops_p_and_keeps_the_expectation():
+    from lerobot_get.policies.get.modeling_get import Dropout
+
+    torch.manual_seed(0)
+    drop = Dropout(0.1).train()
+    x = torch.ones(300_001)  # not a multiple of 3: the last draw is cut
+    y = drop(x)
+    kept = y != 0
+    assert torch.all(y[kept] == 65536 / (65536 - 6554))  # 1 / P(keep), P(drop) = 6554 / 2^16
+    dropped = 1 - kept.double().mean().item()
+    assert abs(dropped - 0.1) < 5 * (0.1 * 0.9 / len(x)) ** 0.5  # binomial, 5 sigma
+    for lane in range(3):  # each of a draw's three 16-bit lanes drops at the same rate
+        share = 1 - kept[lane::3].double().mean().item()
+        assert abs(share - 0.1) < 5 * (0.1 * 0.9 * 3 / len(x)) ** 0.5, lane
+    assert abs(y.double().mean().item() - 1) < 0.01
+    assert not torch.equal(drop(x), y)  # a fresh mask every call
+    g = torch.ones(10, 7, requires_grad=True)
+    out = drop(g)
+    out.sum().backward()
+    assert torch.equal(g.grad, out.detach())  # the gradient is the same factor
+    assert torch.equal(drop.eval()(x), x) and torch.equal(Dropout(0.0).train()(x), x)
 
 
 def test_history_windows_equal_lerobots_delta_loader(demos):

@@ -177,3 +177,36 @@ def test_bench_json_shape(capsys):
     assert result["hand"] == "139" and result["substeps"] == 5 and result["raw_steps_per_s"] > 0
     assert [(r["envs"], r["threads"]) for r in result["runs"]] == [(1, 1), (4, 1), (1, 2), (4, 2)]
     assert all(r["control_steps_per_s"] > 0 and r["ratio"] > 0 for r in result["runs"])
+
+
+def test_deg_per_s_reward_sums_to_the_episodes_yaw_rate():
+    from lerobot.envs.configs import EnvConfig
+
+    import lerobot_policy_get  # noqa: F401  (registers leap_cube)
+    from lerobot_get.conventions import CONTROL_DT
+    from lerobot_get.sim.gym_env import LeapCubeRotateEnv
+
+    with pytest.raises(ValueError, match="--env.reward must be one of task, deg_per_s"):
+        EnvConfig.get_choice_class("leap_cube")(reward="degrees")
+    steps = 30
+    envs = {r: LeapCubeRotateEnv(hand="001", episode_steps=steps, reward=r) for r in ("task", "deg_per_s")}
+    try:
+        sums = {}
+        for r, env in envs.items():
+            obs, _ = env.reset(seed=4)
+            sums[r], t = 0.0, 0
+            for t in range(steps):
+                action = np.zeros(16, dtype=np.float32)
+                action[[1, 5, 9]] = np.sin(0.5 * t)  # stir the cube so it turns
+                obs, reward, terminated, truncated, _ = env.step(action)
+                sums[r] += reward
+                if terminated or truncated:
+                    break
+            assert truncated and not terminated
+            sums[r, "yaw"] = envs[r]._task.episode_yaw[0]
+        assert sums["task", "yaw"] == sums["deg_per_s", "yaw"] != 0  # the reward does not change the episode
+        assert sums["deg_per_s"] == pytest.approx(np.degrees(sums["deg_per_s", "yaw"]) / (steps * CONTROL_DT))
+        assert sums["deg_per_s"] != pytest.approx(sums["task"])
+    finally:
+        for env in envs.values():
+            env.close()
