@@ -412,15 +412,15 @@ def test_cpu_dropout_drops_p_and_keeps_the_expectation():
 
     torch.manual_seed(0)
     drop = Dropout(0.1).train()
-    x = torch.ones(300_001)  # not a multiple of 3: the last draw is cut
+    x = torch.ones(300_001)  # not a multiple of 4: the last draw is cut
     y = drop(x)
     kept = y != 0
-    assert torch.all(y[kept] == 65536 / (65536 - 6554))  # 1 / P(keep), P(drop) = 6554 / 2^16
+    assert torch.all(y[kept] == torch.tensor(32768 / (32768 - 3277)))  # 1 / P(keep), P(drop) = 3277 / 2^15
     dropped = 1 - kept.double().mean().item()
     assert abs(dropped - 0.1) < 5 * (0.1 * 0.9 / len(x)) ** 0.5  # binomial, 5 sigma
-    for lane in range(3):  # each of a draw's three 16-bit lanes drops at the same rate
-        share = 1 - kept[lane::3].double().mean().item()
-        assert abs(share - 0.1) < 5 * (0.1 * 0.9 * 3 / len(x)) ** 0.5, lane
+    for lane in range(4):  # each of a draw's four 15-bit lanes drops at the same rate
+        share = 1 - kept[lane::4].double().mean().item()
+        assert abs(share - 0.1) < 5 * (0.1 * 0.9 * 4 / len(x)) ** 0.5, lane
     assert abs(y.double().mean().item() - 1) < 0.01
     assert not torch.equal(drop(x), y)  # a fresh mask every call
     g = torch.ones(10, 7, requires_grad=True)

@@ -114,8 +114,8 @@ def _reference_rate(config: GETConfig, batch: dict, seconds: float) -> float:
     def step():
         # one mask for all layers, expanded to the 3-D per-head mask nn.MultiheadAttention takes
         mask = policy.model.attention_bias(rows["spd"], rows["parent_distance"], rows["child_distance"],
-                                           rows["mask"])[0]
-        mask3d = mask.expand(-1, config.n_heads, -1, -1).reshape(b * config.n_heads, SLOTS, SLOTS)
+                                           rows["mask"])[0].transpose(0, 1)  # (B, heads|1, N|1, N)
+        mask3d = mask.expand(-1, config.n_heads, SLOTS, -1).reshape(b * config.n_heads, SLOTS, SLOTS)
         loss = ((reference(x, mask3d) - batch["action"]) ** 2).mean()
         optimizer.zero_grad()
         loss.backward()

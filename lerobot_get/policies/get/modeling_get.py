@@ -8,6 +8,7 @@ LeRobot: it tokenises the demo schema, keeps each env's history, computes the lo
 
 import copy
 import logging
+import math
 
 import torch
 import torch.nn.functional as F
@@ -28,11 +29,12 @@ FEATURE_DESCRIPTIONS = {"observation.state": "joint angles (rad), 16 motor-id sl
 
 
 class GraphAttentionBias(nn.Module):
-    """(B, N, N) structure matrices -> one float attention mask per layer, (B, heads, N, N).
+    """(B, N, N) structure matrices -> one float attention mask per layer, heads-major (heads|1, B, N|1, N).
 
     Tables have one column per (layer, head); index 0 is padding (no bias): SPD is shifted by one
     (0 = padding, 1 = self), parent / child distance 0 means "not an ancestor / descendant".
-    Padded keys get -inf so they never change a real token's output.
+    Padded keys get -inf so they never change a real token's output. Heads come first so that a
+    layer's (heads * B) attention matrices are one batch of views (EncoderLayer).
     """
 
     def __init__(self, n_layers: int, n_heads: int, spatial: bool, parent_child: bool, init_std: float):
@@ -62,46 +64,91 @@ class GraphAttentionBias(nn.Module):
         spd, parent_distance, child_distance, key_mask = (
             t[first] for t in (spd, parent_distance, child_distance, key_mask))
         u, n = key_mask.shape
-        padding = torch.zeros(u, 1, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(
-            ~key_mask[:, None, None], float("-inf"))
+        padding = torch.zeros(1, u, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(
+            ~key_mask[None, :, None], float("-inf"))
         if self.spd is None and self.parent is None:
-            return [padding.index_select(0, inverse)] * self.n_layers
+            return [padding.index_select(1, inverse)] * self.n_layers
         bias = 0
         if self.spd is not None:
             bias = bias + self.spd((spd + 1).clamp(min=0))
         if self.parent is not None:
             bias = bias + self.parent(parent_distance) + self.child(child_distance)
-        bias = bias.view(u, n, n, self.n_layers, self.n_heads).permute(3, 0, 4, 1, 2)  # (L, U, H, N, N)
-        return [layer.index_select(0, inverse) for layer in (bias + padding).unbind(0)]
+        bias = bias.view(u, n, n, self.n_layers, self.n_heads).permute(3, 4, 0, 1, 2)  # (L, H, U, N, N)
+        return [layer.index_select(1, inverse) for layer in (bias + padding).unbind(0)]
+
+
+def _cpu_keep_scale(x: Tensor, p: float) -> Tensor:
+    """Dropout's factor for ``x`` on a CPU: 0 where dropped, 1 / P(keep) elsewhere, same shape, x's dtype.
+
+    ``bernoulli_`` spends one draw and a float compare per element (half a small-preset training step's
+    non-matmul time); here each 64-bit draw of torch's generator (63 random bits) gives four elements,
+    each comparing 15 of its bits with a threshold. P(drop) is ``p`` rounded to a multiple of 2^-15
+    (0.1 -> 0.100006), and the kept elements are scaled by that exact probability's inverse, so the
+    output's expectation is the input, as with ``nn.Dropout``.
+    """
+    n, dropped = x.numel(), round(p * 32768)
+    bits = torch.empty((n + 3) // 4, dtype=torch.int64, device=x.device).random_()
+    lanes = (bits & 0x7FFF7FFF7FFF7FFF).view(torch.int16)  # four 15-bit uniform lanes a draw
+    keep = (lanes[:n] >= dropped).view(x.shape)
+    return torch.where(keep, 32768 / (32768 - dropped), 0.0).to(x.dtype)
+
+
+class Dropout(nn.Dropout):
+    """``nn.Dropout`` (same arguments, no parameters) whose CPU mask costs a quarter of the random draws
+    (:func:`_cpu_keep_scale`); other devices use torch's own kernel."""
+
+    def forward(self, x: Tensor) -> Tensor:
+        """x (any shape) -> x with elements dropped with probability ``p`` and the rest scaled, in training."""
+        if not self.training or self.p == 0:
+            return x
+        if x.device.type != "cpu":
+            return F.dropout(x, self.p, training=True)
+        return x * _cpu_keep_scale(x, self.p)
 
 
 class EncoderLayer(nn.Module):
     """Pre-LayerNorm transformer layer over packed tokens (only the joints a hand has).
 
     The per-token maps (norms, QKV, output, feed-forward), nearly all the FLOPs, run on the packed
-    (T, d) tokens; only attention sees the (B, N) layout, through SDPA with a float mask (bias + padding).
+    (T, d) tokens; only attention sees the (B, N) layout, heads-major: q, k and v are scattered once
+    into a (3 heads, B * N, head dim) tensor, so every head of every sample is one batched matmul on
+    views, with the float mask (bias + padding) added in the same call (``baddbmm``).
     """
 
     def __init__(self, dim: int, heads: int, feedforward: int, dropout: float):
         super().__init__()
-        self.heads, self.dropout = heads, dropout
+        self.heads = heads
         self.norm_attention, self.norm_feedforward = nn.LayerNorm(dim), nn.LayerNorm(dim)
         self.qkv, self.out = nn.Linear(dim, 3 * dim), nn.Linear(dim, dim)
-        self.feedforward = nn.Sequential(nn.Linear(dim, feedforward), nn.ReLU(), nn.Dropout(dropout),
+        self.feedforward = nn.Sequential(nn.Linear(dim, feedforward), nn.ReLU(), Dropout(dropout),
                                          nn.Linear(feedforward, dim))
-        self.drop = nn.Dropout(dropout)
+        self.drop = Dropout(dropout)
+        self.attention_dropout = Dropout(dropout)
+
+    def attend(self, qkv: Tensor, attn_mask: Tensor, slots: Tensor) -> Tensor:
+        """Multi-head attention of packed tokens.
+
+        Args:
+            qkv: (T, 3 * d) packed query, key, value projections.
+            attn_mask: (heads|1, B, N|1, N) float mask added to the logits.
+            slots: (T,) index of each token in B * N.
+
+        Returns:
+            (T, d) attended values, packed.
+        """
+        t, h = qkv.shape[0], self.heads
+        c = qkv.shape[1] // (3 * h)
+        b, n = attn_mask.shape[1], attn_mask.shape[-1]
+        padded = qkv.new_zeros(3 * h, b * n, c).index_copy_(1, slots, qkv.view(t, 3 * h, c).transpose(0, 1))
+        q, k, v = padded.view(3, h * b, n, c).unbind(0)  # absent joints: zero q, k, v
+        mask = attn_mask.to(q.dtype).expand(h, b, n, n).reshape(h * b, n, n)
+        probs = torch.softmax(torch.baddbmm(mask, q, k.transpose(1, 2), alpha=1 / math.sqrt(c)), -1)
+        attended = torch.bmm(self.attention_dropout(probs), v).view(h, b * n, c).index_select(1, slots)
+        return attended.transpose(0, 1).reshape(t, h * c)
 
     def forward(self, x: Tensor, attn_mask: Tensor, slots: Tensor) -> Tensor:
-        """x (T, d) packed tokens; attn_mask (B, heads|1, N, N); slots (T,) index of each token in B*N."""
-        d = x.shape[1]
-        b, n = attn_mask.shape[0], attn_mask.shape[-1]
-        qkv = self.qkv(self.norm_attention(x))
-        qkv = qkv.new_zeros(b * n, 3 * d).index_copy(0, slots, qkv)  # absent joints: zero q, k, v
-        q, k, v = qkv.view(b, n, 3, self.heads, d // self.heads).permute(2, 0, 3, 1, 4)
-        attended = F.scaled_dot_product_attention(q, k, v, attn_mask=attn_mask.to(q.dtype),
-                                                  dropout_p=self.dropout if self.training else 0.0)
-        attended = attended.transpose(1, 2).reshape(b * n, d).index_select(0, slots)
-        x = x + self.drop(self.out(attended))
+        """x (T, d) packed tokens; attn_mask (heads|1, B, N|1, N); slots (T,) index of each token in B*N."""
+        x = x + self.drop(self.out(self.attend(self.qkv(self.norm_attention(x)), attn_mask, slots)))
         return x + self.drop(self.feedforward(self.norm_feedforward(x)))
 
 
@@ -114,7 +161,7 @@ class GETModel(nn.Module):
         d = config.dim_model
         self.token_norm = nn.LayerNorm(token_dim)
         self.embed = nn.Linear(token_dim, d)
-        self.embedding_dropout = nn.Dropout(config.embedding_dropout)
+        self.embedding_dropout = Dropout(config.embedding_dropout)
         self.dfs_embedding = nn.Embedding(SLOTS, d) if config.dfs_encoding else None
         self.attention_bias = GraphAttentionBias(config.n_layers, config.n_heads, config.spatial_bias,
                                                  config.parent_child_bias, config.bias_init_std)
