@@ -3,8 +3,6 @@ a baseline."""
 
 from __future__ import annotations
 
-import contextlib
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,13 +20,9 @@ class CheckpointPolicy:
     per control step: the hands' frames in the demo schema, stacked; each env keeps its own history."""
 
     def __init__(self, tasks: list[CubeRotation], path: str | Path):
-        from lerobot_get.policies.get import GETPolicy
+        from lerobot_get.policies.get.hub import load_policy
 
-        try:
-            with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints where it loads from; stdout may be --json
-                self.policy = GETPolicy.from_pretrained(str(path))
-        except (OSError, ValueError, FileNotFoundError) as e:
-            raise LerobotGetError(f"GET checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None
+        self.policy = load_policy(path)
         self.policy.eval()
         self.tasks = tasks
         self.slots = [slot_index(task.hand) for task in tasks]

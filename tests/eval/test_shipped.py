@@ -2,6 +2,7 @@
 network), and run one zero-shot on a hand of their own."""
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -48,6 +49,39 @@ def test_policy_push_uploads_the_checkpoint_folder_with_its_card(monkeypatch, ca
             (no_card / f.name).write_bytes(f.read_bytes())
     assert main(["policy", "push", str(no_card), "--repo-id", "me/x"]) == 2
     assert "has no README.md model card" in capsys.readouterr().err and not calls
+
+
+def _damaged(name: str, folder: Path) -> Path:
+    """A copy of the shipped GET with one fault, as a download cut short or a hand-edited config leaves it."""
+    folder.mkdir()
+    for f in (POLICIES / "get").iterdir():
+        (folder / f.name).write_bytes(f.read_bytes())
+    weights, config = folder / "model.safetensors", folder / "config.json"
+    if name == "truncated":
+        weights.write_bytes(weights.read_bytes()[: weights.stat().st_size // 2])
+    elif name == "byte-flipped":
+        data = bytearray(weights.read_bytes())
+        data[3] ^= 0xFF  # the header's length
+        weights.write_bytes(bytes(data))
+    elif name == "wrong type":
+        config.write_text(json.dumps(json.loads(config.read_text()) | {"n_obs_steps": "many"}))
+    else:
+        config.write_text(json.dumps(json.loads(config.read_text()) | {"type": "act"}))
+    return folder
+
+
+@pytest.mark.parametrize("fault, message", [
+    ("truncated", r"GET checkpoint .*: model\.safetensors is truncated or damaged \(Error while deserializing"),
+    ("byte-flipped", r"GET checkpoint .*: model\.safetensors is truncated or damaged \(Error while deserializing"),
+    ("wrong type", r"GET checkpoint .* cannot be loaded: `n_obs_steps`: Couldn't parse 'many' into an int"),
+    ("act", r".* is not a GET checkpoint: its config.json says type 'act'"),
+])
+def test_a_damaged_get_checkpoint_is_one_line(cached_grasps, tmp_path, capsys, fault, message):
+    cached_grasps("139")
+    folder = _damaged(fault, tmp_path / "get")
+    assert main(["eval", "--hands", "139", "--policy", f"get:{folder}", "--envs", "1", "--steps", "4"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert re.fullmatch(f"lerobot-get: error: {message}.*", err[-1]) and not any("Traceback" in e for e in err), err
 
 
 @pytest.mark.slow

@@ -1,8 +1,9 @@
-"""Publishing a GET checkpoint: the ``pretrained_model`` folder as a Hugging Face Hub model repo."""
+"""A GET checkpoint, the ``pretrained_model`` folder: loaded from disk or the Hub, published as a Hub model repo."""
 
 from __future__ import annotations
 
 import contextlib
+import json
 import sys
 from pathlib import Path
 
@@ -15,21 +16,45 @@ REQUIRED = ("config.json", "model.safetensors", "policy_preprocessor.json", "pol
 ALLOW = ["*.safetensors", "*.json", "*.yaml", "*.md"]
 
 
+def load_policy(checkpoint: str | Path):
+    """The GETPolicy of a ``pretrained_model`` folder or a Hub repo id (what ``from_pretrained`` takes).
+
+    Raises:
+        LerobotGetError: one line naming the checkpoint, for anything that keeps it from loading: a
+            missing file, a ``config.json`` of another policy type or with fields of the wrong type, a
+            truncated or damaged ``model.safetensors``.
+    """
+    from draccus.utils import DraccusException
+    from safetensors import SafetensorError
+
+    from lerobot_get.policies.get.modeling_get import GETPolicy
+
+    config = Path(checkpoint) / "config.json"
+    if config.is_file():  # a folder on disk: say what it is before LeRobot lists every field it does not know
+        try:
+            kind = json.loads(config.read_text()).get("type")
+        except (OSError, ValueError, AttributeError) as e:
+            raise LerobotGetError(f"GET checkpoint {checkpoint}: config.json is unreadable ({e})") from None
+        if kind != "get":
+            raise LerobotGetError(f"{checkpoint} is not a GET checkpoint: its config.json says type {kind!r}")
+    try:
+        with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints where it loads from; stdout may be --json
+            return GETPolicy.from_pretrained(str(checkpoint))
+    except SafetensorError as e:
+        raise LerobotGetError(f"GET checkpoint {checkpoint}: model.safetensors is truncated or damaged ({e})") from None
+    except (OSError, ValueError, KeyError, DraccusException) as e:
+        raise LerobotGetError(f"GET checkpoint {checkpoint} cannot be loaded: {str(e).splitlines()[0]}") from None
+
+
 def push_policy(folder: str | Path, repo_id: str, private: bool = False) -> str:
     """Upload a GET checkpoint folder (config, weights, processors, its ``README.md`` model card) as
     the model repo ``repo_id``; ``--policy.path=<repo_id>`` then loads it anywhere. The folder must
     load as a GETPolicy first, so a broken one is never published. Returns the repo's URL."""
-    from lerobot_get.policies.get.modeling_get import GETPolicy
-
     folder = Path(folder)
     missing = [name for name in REQUIRED if not (folder / name).is_file()]
     if missing:
         raise LerobotGetError(f"{folder} is not a GET checkpoint folder: {', '.join(missing)} missing")
-    try:
-        with contextlib.redirect_stdout(sys.stderr):  # LeRobot prints where it loads from
-            GETPolicy.from_pretrained(str(folder))
-    except (OSError, ValueError, KeyError) as e:
-        raise LerobotGetError(f"{folder} does not load as a GET policy: {str(e).splitlines()[0]}") from None
+    load_policy(folder)
     if not (folder / "README.md").is_file():
         raise LerobotGetError(f"{folder} has no README.md model card (training data, results, usage); write one first")
     api = HfApi()
