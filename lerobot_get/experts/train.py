@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import copy
 import json
+import math
 import os
 import pickle
 import re
@@ -22,7 +23,7 @@ import subprocess
 import sys
 import threading
 import time
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import torch
@@ -154,6 +155,35 @@ def changed_training(settings: dict) -> dict:
     resumed under the settings it began with, and shown in its curve's label."""
     defaults = {f.name: f.default for f in fields(ExpertConfig)}
     return {name: settings[name] for name in TRAINING_SETTINGS if name in settings and settings[name] != defaults[name]}
+
+
+def scaled_reward(config: ExpertConfig, scales: dict[str, float]) -> ExpertConfig:
+    """``config`` with some terms of its task's reward multiplied (``expert train --reward-scale``).
+
+    A run fast enough for the bar that drops the cube too often goes on whole from its own
+    ``policy.pt`` with ``{"drop": 3}`` (docs/experts.md, "A run that drops the cube"). The reward is
+    part of a run's identity, so a run resumes only under the scales it began with.
+
+    Args:
+        config: the training's settings (left unchanged).
+        scales: ``{term: factor}``; a term is a field of :class:`RewardWeights` (a weight, or one of the
+            bounds ``yaw_rate_clip`` in rad/s and ``cube_linvel_cap`` in m/s on |v|_1), a factor a
+            finite number > 0.
+
+    Returns:
+        A copy of ``config`` whose ``task.reward`` has each named term multiplied by its factor.
+
+    Raises:
+        ExpertError: a term that is not a reward field, or a factor that is not finite and > 0 (one line).
+    """
+    weights = config.task.reward
+    terms = sorted(f.name for f in fields(weights))
+    for term, factor in scales.items():
+        if term not in terms or not 0 < factor < math.inf:
+            raise ExpertError(f"--reward-scale {term}={factor:g}: want TERM=FACTOR with TERM one of "
+                              f"{', '.join(terms)} and FACTOR a finite number > 0")
+    reward = replace(weights, **{term: getattr(weights, term) * factor for term, factor in scales.items()})
+    return replace(config, task=replace(config.task, reward=reward))
 
 
 def _commit() -> str | None:

@@ -8,7 +8,7 @@ import subprocess
 import sys
 import time
 from contextlib import closing
-from dataclasses import asdict, replace
+from dataclasses import asdict, make_dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -371,3 +371,53 @@ def test_a_crafted_pickle_as_policy_pt_is_refused_and_runs_nothing(tmp_path):
     with pytest.raises(ExpertError, match="cannot be loaded"):
         warm_start_actor(torch.nn.Linear(1, 1), policy, get_hand("139"), get_hand("139"), 3)
     assert not marker.exists()
+
+
+@pytest.mark.slow
+def test_expert_train_scales_the_reward_continues_a_run_whole_and_ships_it_past_the_bar(
+        tmp_path, capsys, monkeypatch, cached_grasps):
+    """The drop-penalty fine-tune: a run goes on from its own policy.pt under a scaled reward, shipped if it passes."""
+    import lerobot_get.experts.train as train_module
+
+    cached_grasps("139")
+    tiny = make_dataclass("TinyExpertConfig", [(k, type(v), v) for k, v in TINY.items()], bases=(ExpertConfig,))
+    monkeypatch.setattr(train_module, "ExpertConfig", tiny)  # the CLI's config, on tiny settings
+    first, steady, ship = tmp_path / "first", tmp_path / "steady", tmp_path / "ship"
+    flags = ["expert", "train", "--hand", "139", "--envs", "16", "--threads", "1", "--iterations", "1", "--json"]
+    assert main([*flags, "--out", str(first)]) == 0
+    assert "shipped" not in json.loads(capsys.readouterr().out)
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", -1e9)  # a 1-iteration expert "passes", so it is shipped
+    monkeypatch.setattr(train_module, "MAX_DROPS_PER_MIN", 1e9)
+    scales = ["--reward-scale", "drop=3", "--reward-scale", "yaw_rate_clip=0.5"]
+    assert main([*flags, "--out", str(steady), "--warm-start", str(first / "policy.pt"), *scales,
+                 "--ship", str(ship)]) == 0
+    report = json.loads(capsys.readouterr().out)
+    assert report["shipped"] == str(ship / "139") and report["warm_start"]["hand"] == "139"
+    manifest = json.loads((steady / "manifest.json").read_text())
+    reward = manifest["config"]["task"]["reward"]
+    default = asdict(ExpertConfig().task.reward)
+    assert reward == default | {"drop": 3 * default["drop"], "yaw_rate_clip": 0.5 * default["yaw_rate_clip"]}
+    assert json.loads((ship / "139" / "manifest.json").read_text()) == manifest
+    assert (ship / "139" / "policy.pt").read_bytes() == (steady / "policy.pt").read_bytes()
+    resume = [*flags[:-1], "--out", str(steady), "--resume", "--iterations", "2",
+              "--warm-start", str(first / "policy.pt")]
+    assert main(resume) == 2  # the scales are part of the run: resuming without them is refused
+    err = capsys.readouterr().err
+    assert "holds a run of" in err and "'drop': -30.0" in err and len(err.splitlines()) == 1
+    monkeypatch.setattr(train_module, "PASS_DEG_PER_S", 1e9)  # below the bar: not shipped
+    assert main([*resume, *scales, "--ship", str(tmp_path / "ship2")]) == 0
+    assert capsys.readouterr().out.rstrip().endswith("; not shipped") and not (tmp_path / "ship2").exists()
+    assert json.loads((steady / "manifest.json").read_text())["iterations"] == 2
+
+
+def test_bad_reward_scales_are_refused_in_one_line_before_any_training(capsys):
+    for argv, message in [(["--reward-scale", "dorp=3"], "--reward-scale dorp=3: want TERM=FACTOR with TERM one of "
+                                                         "cube_linvel, cube_linvel_cap, drop, pose"),
+                          (["--reward-scale", "drop=0"], "FACTOR a finite number > 0"),
+                          (["--reward-scale", "drop=inf"], "FACTOR a finite number > 0"),
+                          (["--reward-scale", "drop"], "--reward-scale 'drop': want TERM=FACTOR, e.g. drop=3"),
+                          (["--reward-scale", "drop=2", "--reward-scale", "drop=3"], "names drop twice")]:
+        for command in (["train", "--hand", "139"], ["farm", "--hands", "139"]):
+            assert main(["expert", *command, *argv]) == 2
+            err = capsys.readouterr().err
+            assert err.startswith("lerobot-get: error: ") and message in err and len(err.splitlines()) == 1, err
