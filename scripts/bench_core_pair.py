@@ -30,10 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
+from lerobot_get.bench.sim import batched_rate, raw_load
 from lerobot_get.hands import get_hand
 from lerobot_get.machine import cpu_flags, cpu_model
-from lerobot_get.sim.bench import batched_rate, raw_load, raw_step_rate
 from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.step_rate import raw_step_rate
 from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, TaskConfig
 
 

@@ -188,7 +188,7 @@ POLICY_BENCH = {  # the shape of bench_policy's result, small
     "peak_gflops": {"fp32": {"2048x2048x2048": 100.0}, "bf16": {"2048x2048x2048": 20.0}},
     "best_native_peak_gflops": 100.0,
     "presets": {p: {"precision": "fp32", "batch_size": 8, "train_samples_per_s": 900.0,
-                    "train_samples_per_s_fp32": 900.0, "train_samples_per_s_bf16": 300.0, "parameters": 1000,
+                    "train_samples_per_s_fp32": 900.0, "parameters": 1000,  # no bf16 on a CPU without it
                     "reference_samples_per_s": 450.0, "speedup_vs_reference": 2.0, "train_gflop_per_sample": 0.01,
                     "train_gflops": 9.0, "select_action_ms_p50": 1.5, "select_action_ms_p99": 2.5,
                     "fraction_of_peak": 0.09} for p in ("paper", "small")},
@@ -200,8 +200,8 @@ POLICY_BENCH = {  # the shape of bench_policy's result, small
 
 @pytest.mark.parametrize("which", ["sim", "policy"])
 def test_both_benchmarks_print_json_with_json_and_a_summary_without(capsys, monkeypatch, which):
-    import lerobot_get.policies.get.bench as policy_bench
-    import lerobot_get.sim.bench as sim_bench
+    import lerobot_get.bench.policy as policy_bench
+    import lerobot_get.bench.sim as sim_bench
 
     sim_result = {"hand": "139", "physics": "fast", "load": "the task's batch", "raw_steps_per_s": 5000.0,
                   "substeps": 5, "runs": [{"envs": 1, "threads": 1, "raw_steps_per_s": 5000.0,

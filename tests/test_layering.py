@@ -1,7 +1,7 @@
 """The package's stages import one way: a stage never imports a later one (module- and function-level).
 
 hand_configs -> hands -> conventions -> session -> sim -> experts -> datasets -> policies -> eval / robots
--> cli; ``lerobot_get`` itself (``__init__``), ``paths``, ``files`` and ``machine`` are below everything,
+-> bench -> cli; ``lerobot_get`` itself (``__init__``), ``paths``, ``files`` and ``machine`` are below everything,
 and ``errors`` below them too (every module raises the package's errors); eval and robots are one level,
 and neither imports the other.
 """
@@ -16,7 +16,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "lerobot_get"
 # (level, stage): a module may import its own stage or any stage of a lower level.
 STAGES = {"": 0, "paths": 0, "errors": -1, "files": 0, "machine": 0, "hands": 1, "conventions": 2, "session": 3,
-          "sim": 4, "experts": 5, "datasets": 6, "policies": 7, "eval": 8, "robots": 8, "cli": 9}
+          "sim": 4, "experts": 5, "datasets": 6, "policies": 7, "eval": 8, "robots": 8, "bench": 9,
+          "cli": 10}
 
 
 def _module_name(path: Path) -> str:
@@ -80,6 +81,13 @@ def test_no_stage_imports_a_later_one():
             elif STAGES[there] > STAGES[here] or (STAGES[there] == STAGES[here] and there != here):
                 bad.append(f"{module} ({here or 'lerobot_get'}) imports {target} ({there})")
     assert not bad, "imports against the pipeline order:\n" + "\n".join(sorted(bad))
+
+
+def test_benchmarks_live_in_one_stage_that_only_the_cli_imports():
+    misplaced = sorted(m for m in MODULES if "bench" in m.split(".")[-1] and _stage(m) not in ("bench", "cli"))
+    assert not misplaced, f"benchmarks outside lerobot_get.bench: {misplaced}"
+    importers = {_stage(m) for m, imported in IMPORTS.items() for i in imported if _stage(i) == "bench"}
+    assert importers <= {"bench", "cli"}, importers
 
 
 def test_the_policy_does_not_import_the_simulator_nor_the_robot_the_policy():

@@ -1,5 +1,5 @@
-"""``lerobot-get bench``: benchmarks (simulator, GET policy); each prints a summary, or its result as one
-JSON object with ``--json``."""
+"""``lerobot-get bench``: the benchmarks of :mod:`lerobot_get.bench` (simulator, GET policy, distillation
+loop); each prints a summary, or its result as one JSON object with ``--json``."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from lerobot_get.errors import LerobotGetError, SimError
 
 
 def cmd_bench_sim(args) -> None:
-    from lerobot_get.sim.bench import bench_sim
+    from lerobot_get.bench.sim import bench_sim
 
     if min(args.envs) < 1 or args.seconds <= 0:
         raise SimError(f"--envs must be >= 1 and --seconds > 0, got envs {args.envs}, seconds {args.seconds}")
@@ -31,7 +31,7 @@ def cmd_bench_sim(args) -> None:
 def cmd_bench_policy(args) -> None:
     import torch
 
-    from lerobot_get.policies.get.bench import bench_policy
+    from lerobot_get.bench.policy import bench_policy
 
     if args.seconds <= 0 or args.batch_size < 1:
         raise LerobotGetError(f"--seconds must be > 0 and --batch-size >= 1, got {args.seconds}, {args.batch_size}")
@@ -46,9 +46,10 @@ def cmd_bench_policy(args) -> None:
           f"matmul 2048^3 fp32 {result['peak_gflops']['fp32']['2048x2048x2048']:.0f}, "
           f"bf16 {result['peak_gflops']['bf16']['2048x2048x2048']:.0f} GFLOP/s")
     for name, row in result["presets"].items():
+        bf16 = row.get("train_samples_per_s_bf16")  # absent where this CPU has no bf16 matmul
         print(f"  {name:5s} {row['precision']}: train {row['train_samples_per_s']:.0f} samples/s "
-              f"(fp32 {row['train_samples_per_s_fp32']:.0f}, bf16 {row['train_samples_per_s_bf16']:.0f}; reference "
-              f"{row['reference_samples_per_s']:.0f}, x{row['speedup_vs_reference']:.2f}), "
+              f"(fp32 {row['train_samples_per_s_fp32']:.0f}, bf16 {'-' if bf16 is None else f'{bf16:.0f}'}; "
+              f"reference {row['reference_samples_per_s']:.0f}, x{row['speedup_vs_reference']:.2f}), "
               f"{row['train_gflops']:.0f} GFLOP/s "
               f"= {row.get('fraction_of_peak', 0):.0%} of peak; select_action p50 {row['select_action_ms_p50']:.2f} ms")
     for run in result["end_to_end"]["runs"]:
@@ -57,7 +58,7 @@ def cmd_bench_policy(args) -> None:
               f"= {run['fraction_of_model_only']:.0%} of model-only")
 
 def cmd_bench_distill(args) -> None:
-    from lerobot_get.eval.bench_distill import bench_distill
+    from lerobot_get.bench.distill import bench_distill
 
     if args.envs < 1 or args.steps <= 3 or args.threads < 1 or args.seconds <= 0:
         raise LerobotGetError(f"--envs and --threads must be >= 1, --steps > 3 and --seconds > 0, got envs "

@@ -37,9 +37,9 @@ from lerobot_get.experts.warm_start import source_hand, warm_start_actor
 from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
 from lerobot_get.machine import cpu_flags, cpu_model, native_bf16
-from lerobot_get.sim.bench import reference_rate
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
+from lerobot_get.sim.step_rate import machine_step_rate
 from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, RewardWeights, TaskConfig
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
@@ -480,7 +480,7 @@ class ExpertTraining:
             "time_to_12_deg_s": state["time_to_pass_s"], "steps_to_12_deg_s": state["steps_to_pass"],
             "commit": _commit(), "warm_start": self.warm_start, "stopped_at_bar": self.reached_stop(),
             "score": final, "strict_score": strict, "passes": meets_bar(final),
-            "machine": {"cpu": cpu_model(), "flags": cpu_flags(), "raw_mj_steps_per_s": reference_rate()},
+            "machine": {"cpu": cpu_model(), "flags": cpu_flags(), "raw_mj_steps_per_s": machine_step_rate()},
             "divergences": self.task.divergences, "obs_dim": self.task.observation().shape[1], "dof": hand.dof,
             "joint_names": hand.joint_names, "config": asdict(config), "curve": state["curve"],
         }

@@ -3,8 +3,8 @@
 Depends only on ``lerobot_get.hands`` and ``lerobot_get.conventions``. ``scene`` builds hand + cube,
 ``batch`` steps many envs with ``mujoco.rollout``, ``task`` is the vectorised task (actions,
 observations, reward, resets), ``grasps`` the per-hand start states, ``evaluate`` the deg/s metric
-and baselines, ``gym_env`` / ``lerobot_env`` the gymnasium and LeRobot views, ``bench`` the
-throughput benchmark.
+and baselines, ``gym_env`` / ``lerobot_env`` the gymnasium and LeRobot views, ``step_rate`` the raw
+mj_step rate (the benchmark itself is ``lerobot_get.bench.sim``).
 """
 
 import gymnasium as gym

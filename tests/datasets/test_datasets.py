@@ -276,7 +276,7 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
     from lerobot_get.eval.sim_policy import hands_policy_factory
     from lerobot_get.experts.policy import ExpertPolicy
     from lerobot_get.policies.get import GETPolicy
-    from lerobot_get.policies.get.bench import policy_config
+    from lerobot_get.policies.get.configuration_get import demo_schema_config
     from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
     hand = get_hand("001")
@@ -285,7 +285,7 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
     task = CubeRotation(hand, small_grasps("001"), 2, config, seed=0, threads=1, auto_reset=False)
     try:
         expert = ExpertPolicy.load(_experts("001")["001"], 2, hand)
-        GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
+        GETPolicy(demo_schema_config("small")).save_pretrained(tmp_path / "student")  # an untrained student
         runs = {noise: collect_module.rollout_round([task], [expert], [(0, 1, 0)], [2], action_noise=noise)[0][0]
                 for noise in (0.0, 0.3)}
         student = collect_module.rollout_round([task], [expert], [(0, 1, 0)], [2],
@@ -395,13 +395,13 @@ def test_a_hands_episodes_do_not_depend_on_the_hands_simulated_beside_it(tmp_pat
     from lerobot_get.eval.sim_policy import hands_policy_factory
     from lerobot_get.experts.policy import ExpertPolicy
     from lerobot_get.policies.get import GETPolicy
-    from lerobot_get.policies.get.bench import policy_config
+    from lerobot_get.policies.get.configuration_get import demo_schema_config
     from lerobot_get.sim.grasps import load_grasps
     from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
 
     config = TaskConfig(episode_steps=15, randomization=Randomization(enabled=True, pushes=False))
     hands = [get_hand("001"), get_hand("009")]
-    GETPolicy(policy_config("small")).save_pretrained(tmp_path / "student")
+    GETPolicy(demo_schema_config("small")).save_pretrained(tmp_path / "student")
     student = hands_policy_factory(f"get:{tmp_path / 'student'}")
 
     def rounds(ids, actor):

@@ -21,7 +21,7 @@ from lerobot_get.policies.get import (
     GETPolicy,
     make_get_pre_post_processors,
 )
-from lerobot_get.policies.get.bench import policy_config
+from lerobot_get.policies.get.configuration_get import demo_schema_config
 from lerobot_get.policies.get.modeling_get import tokens
 from lerobot_get.policies.get.structure import HandBank, joint_positions
 
@@ -35,7 +35,7 @@ def _rows(*ids, bank=None):
 
 def _model(name="GET", **overrides):
     torch.manual_seed(0)
-    config = policy_config("small", **(ABLATIONS[name] | {"dropout": 0.0, "history": 2} | overrides))
+    config = demo_schema_config("small", **(ABLATIONS[name] | {"dropout": 0.0, "history": 2} | overrides))
     return GETModel(config).eval(), config
 
 
@@ -152,7 +152,7 @@ def test_each_ablation_flag_changes_exactly_its_part():
 
 def _policy(name="GET", **overrides):
     torch.manual_seed(0)
-    return GETPolicy(policy_config("small", **(ABLATIONS[name] | {"dropout": 0.0, "use_amp": False} | overrides)))
+    return GETPolicy(demo_schema_config("small", **(ABLATIONS[name] | {"dropout": 0.0, "use_amp": False} | overrides)))
 
 
 def _batch(ids, h=6, seed=0):
@@ -216,7 +216,7 @@ def test_zero_shot_hands_by_code_and_by_spec(user_home, tmp_path):
     spec.write_text("name: two_fingers\nremoved_joints: [4, 5, 6, 7, 8, 9, 10, 11]\n")
     hand, _ = add_user_hand(spec)
     assert int(policy.bank(torch.tensor([float(hand_code("two_fingers"))]))["mask"].sum()) == 8
-    stranger = GETPolicy(policy_config("small", hands={"two_fingers": hand.to_dict()}))
+    stranger = GETPolicy(demo_schema_config("small", hands={"two_fingers": hand.to_dict()}))
     assert int(stranger.bank(torch.tensor([float(hand_code("two_fingers"))]))["mask"].sum()) == 8
     from lerobot_get.hands import HandError
 
@@ -501,10 +501,10 @@ def test_use_amp_stays_off_on_a_cpu_without_bf16(monkeypatch):
     from lerobot_get.policies.get import configuration_get
 
     monkeypatch.setattr(configuration_get, "native_bf16", lambda: False)  # emulated bf16 is slower than fp32
-    assert policy_config("small", use_amp=True).use_amp is False
-    assert policy_config("paper").use_amp is False  # unset: the paper size would take bf16 where it is native
+    assert demo_schema_config("small", use_amp=True).use_amp is False
+    assert demo_schema_config("paper").use_amp is False  # unset: the paper size would take bf16 where it is native
     monkeypatch.setattr(configuration_get, "native_bf16", lambda: True)
-    assert policy_config("small", use_amp=True).use_amp is True and policy_config("paper").use_amp is True
+    assert demo_schema_config("small", use_amp=True).use_amp is True and demo_schema_config("paper").use_amp is True
 
 
 def test_the_inference_cache_follows_hands_and_weights():
@@ -526,26 +526,6 @@ def test_the_inference_cache_follows_hands_and_weights():
         after = policy._predict(batch)[0]
     policy.train()
     assert torch.allclose(after, policy._predict(batch)[0].detach(), atol=1e-6)
-
-
-@pytest.mark.slow
-def test_bench_policy_measures_peaks_presets_and_the_training_loop(demos, tmp_path):
-    from lerobot_get.datasets.embodiments import demo_info
-    from lerobot_get.policies.get.bench import bench_preset, end_to_end, matmul_gflops, synthetic_demos
-
-    root, _ = demos
-    assert matmul_gflops(64, 64, 64, torch.bfloat16, seconds=0.01) > 0
-    row = bench_preset("small", batch_size=8, seconds=0.01, peak_gflops=100.0)
-    assert {"train_samples_per_s", "reference_samples_per_s", "speedup_vs_reference", "select_action_ms_p50",
-            "select_action_ms_p99", "train_samples_per_s_fp32", "train_samples_per_s_bf16",
-            "fraction_of_peak"} <= set(row)
-    assert row["train_gflop_per_sample"] > 0
-    assert row["fraction_of_peak"] == pytest.approx(row["train_gflops"] / 100, abs=1e-3)
-    run = end_to_end(root, "small", batch_size=8, seconds=0.01)
-    assert run["data_s"] > 0 and run["updt_s"] > 0 and 0 < run["fraction_of_model_only"] < 1
-    synthetic = synthetic_demos(tmp_path / "synthetic", frames=120, episode_steps=40)  # a checked demo dataset
-    assert [e["length"] for e in demo_info(synthetic)["episodes"]] == [40, 40, 40]
-    assert end_to_end(synthetic, "small", batch_size=8, seconds=0.01)["samples_per_s"] > 0
 
 
 @pytest.mark.parametrize("name, variant", [("get", "GET"), ("get_offline", "GET"), ("et", "ET")])

@@ -17,7 +17,7 @@ from lerobot_get.conventions import slot_index
 from lerobot_get.hands import HandError, get_hand
 from lerobot_get.hands.urdf import urdf_text
 from lerobot_get.policies.get import make_get_pre_post_processors
-from lerobot_get.policies.get.bench import policy_config
+from lerobot_get.policies.get.configuration_get import demo_schema_config
 from lerobot_get.robots import LeapHand, LeapHandConfig
 from lerobot_get.robots.motors import HandSafetyError, to_rad, to_ticks
 from lerobot_get.session import attach_hand, detach_hand
@@ -224,7 +224,7 @@ def test_a_robot_frame_becomes_exactly_what_the_sim_env_shows(cached_grasps):
     hand = get_hand("139")
     with closing(LeapCubeRotateEnv(hand="139", randomize=False)) as env:
         obs, _ = env.reset(seed=0)
-        pre, post = make_get_pre_post_processors(policy_config("small"))
+        pre, post = make_get_pre_post_processors(demo_schema_config("small"))
         slots, rng = slot_index(hand), np.random.default_rng(0)
         attach_hand(hand)
         pre.reset()
@@ -434,7 +434,7 @@ def test_a_nan_action_never_reaches_the_robot_as_a_hold(tmp_path, no_prompt):
     from lerobot_get.errors import ActionError
 
     hand = get_hand("139")
-    pre, post = make_get_pre_post_processors(policy_config("small"))
+    pre, post = make_get_pre_post_processors(demo_schema_config("small"))
     with DynamixelEmulator(_ids("139")) as emu:
         robot = _robot(emu, tmp_path)
         robot.connect()  # attaches the hand for the processors

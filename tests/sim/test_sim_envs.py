@@ -171,14 +171,6 @@ def test_lerobot_env_runs_in_lerobot_eval_rollout():
         vec.close()
 
 
-def test_bench_json_shape(capsys):
-    assert main(["bench", "sim", "--hand", "139", "--envs", "1", "4", "--seconds", "0.05", "--json"]) == 0
-    result = json.loads(capsys.readouterr().out)
-    assert result["hand"] == "139" and result["substeps"] == 5 and result["raw_steps_per_s"] > 0
-    assert [(r["envs"], r["threads"]) for r in result["runs"]] == [(1, 1), (4, 1), (1, 2), (4, 2)]
-    assert all(r["control_steps_per_s"] > 0 and r["ratio"] > 0 for r in result["runs"])
-
-
 def test_deg_per_s_reward_sums_to_the_episodes_yaw_rate():
     from lerobot.envs.configs import EnvConfig
 

@@ -6,12 +6,13 @@ import math
 from dataclasses import dataclass, field
 
 from lerobot.configs import NormalizationMode, PreTrainedConfig
+from lerobot.configs.types import FeatureType, PolicyFeature
 from lerobot.optim import AdamConfig
 from lerobot.optim.schedulers import LRSchedulerConfig
 from torch.optim import Optimizer
 from torch.optim.lr_scheduler import LambdaLR
 
-from lerobot_get.conventions import OBSERVATION_FEATURES
+from lerobot_get.conventions import ACTION, ACTION_SHAPE, OBSERVATION_FEATURES
 from lerobot_get.machine import native_bf16
 
 # Paper sizes (GET-Zero Tab. 4) and a CPU preset (d 128, 4 layers: the FK prototype's size).
@@ -147,3 +148,11 @@ class GETConfig(PreTrainedConfig):
     @property
     def reward_delta_indices(self) -> None:
         return None
+
+
+def demo_schema_config(preset: str = "paper", device: str = "cpu", **overrides) -> GETConfig:
+    """A ``GETConfig`` whose features are the lerobot_get demo schema (what ``lerobot-train`` fills in from a
+    demo dataset), for building a policy without one; ``overrides`` are any other config fields."""
+    return GETConfig(preset=preset, device=device, push_to_hub=False,
+                     input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in OBSERVATION_FEATURES.items()},
+                     output_features={ACTION: PolicyFeature(FeatureType.ACTION, ACTION_SHAPE)}, **overrides)

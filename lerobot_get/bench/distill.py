@@ -14,6 +14,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from lerobot_get.bench.policy import bench_preset
 from lerobot_get.conventions import FPS
 from lerobot_get.machine import cpu_flags, cpu_model
 
@@ -36,7 +37,6 @@ def bench_distill(policy: str | Path, hands: list[str], envs: int = 32, steps: i
     from lerobot_get.eval.sim_policy import hands_policy_factory, policy_factory
     from lerobot_get.hands import get_hand
     from lerobot_get.paths import SHIPPED_EXPERTS
-    from lerobot_get.policies.get.bench import bench_preset
     from lerobot_get.sim.evaluate import BASELINES, PerHand, evaluate, evaluate_many
 
     family = [get_hand(h) for h in hands]

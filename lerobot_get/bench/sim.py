@@ -10,36 +10,16 @@ within a minute: docs/simulator.md, "Performance") or another cube's physics.
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
 from contextlib import closing
 
 import mujoco
 import numpy as np
 
 from lerobot_get.hands import get_hand
-from lerobot_get.sim.batch import STATE, BatchSim
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.scene import PHYSICS, build_scene
+from lerobot_get.sim.scene import PHYSICS
+from lerobot_get.sim.step_rate import raw_step_rate
 from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, TaskConfig
-
-
-def raw_step_rate(models: Sequence[mujoco.MjModel], state: np.ndarray, targets: np.ndarray, substeps: int,
-                  seconds: float) -> float:
-    """Single-thread mj_step/s, env after env (``models[i]`` at full-physics ``state[i]`` with PD targets
-    ``targets[i]``, one simulated second each). Like the batched path (``mujoco.rollout`` starts each control
-    step cold), the solver's warm start is cleared every control step."""
-    data = mujoco.MjData(models[0])
-    steps, i, t0 = 0, 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        k = i % len(state)
-        mujoco.mj_setState(models[k], data, state[k], STATE)
-        data.ctrl[:] = targets[k]
-        for _ in range(20):  # one second of the episode per grasp
-            data.qacc_warmstart[:] = 0.0
-            mujoco.mj_step(models[k], data, nstep=substeps)
-        steps += 20 * substeps
-        i += 1
-    return steps / (time.perf_counter() - t0)
 
 
 def batched_rate(task: CubeRotation, seconds: float) -> float:
@@ -77,21 +57,6 @@ def batch_ratio(task: CubeRotation, threads: int, seconds: float, slices: int = 
     raw, rate = float(np.mean(raws)), float(np.mean(rates))
     return {"raw_steps_per_s": round(raw, 1), "control_steps_per_s": round(rate, 1),
             "ratio": round(rate / (threads * raw / task.substeps), 3)}
-
-
-def reference_rate(seconds: float = 1.0) -> float:
-    """This machine's raw single-thread mj_step/s on a fixed load (hand 001, fast physics, the unscaled cube
-    held in 16 grasps): the number that makes wall times from different machines comparable (experts
-    record it)."""
-    hand = get_hand("001")
-    model = build_scene(hand, "fast").compile()
-    grasps = load_grasps(hand, "fast", threads=1, progress=False)[1.0][:16]
-    sim = BatchSim(model, len(grasps), hand.joint_names, threads=1)
-    sim.set_grasps(np.arange(len(grasps)), grasps)
-    state = sim.state.copy()
-    sim.close()
-    return round(raw_step_rate([model] * len(state), state, grasps[:, : hand.dof], PHYSICS["fast"].substeps,
-                               seconds), 1)
 
 
 def bench_sim(hand_id: str = "001", envs=(1, 64, 256, 1024), threads=(1, 2), seconds: float = 2.0,

@@ -1,8 +1,9 @@
 """``lerobot-get bench policy``: GET training throughput against the machine's matmul peak and an
 ``nn.TransformerEncoder`` reference, the end-to-end data path of ``lerobot-train``, ``select_action`` latency.
 
-Every number of one call comes from the same process on the same machine, so ratios are meaningful;
-absolute rates depend on the CPU (``cpu_flags`` says which vector and matrix units it has).
+Every number of one call comes from the same process on the same machine, GET and the reference timed
+in alternating rounds, so their ratio holds on a loaded machine; absolute rates depend on the CPU
+(``cpu_flags`` says which vector and matrix units it has) and on what else runs.
 """
 
 from __future__ import annotations
@@ -13,25 +14,18 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from lerobot.configs.types import FeatureType, PolicyFeature
 from torch import nn
 from torch.utils.flop_counter import FlopCounterMode
 
-from lerobot_get.conventions import ACTION, ACTION_SHAPE, OBSERVATION_FEATURES, SLOTS
+from lerobot_get.conventions import SLOTS
 from lerobot_get.hands import get_hand, hand_code, split_ids
 from lerobot_get.machine import cpu_flags, native_bf16
-from lerobot_get.policies.get.configuration_get import GETConfig
+from lerobot_get.policies.get.configuration_get import GETConfig, demo_schema_config
 from lerobot_get.policies.get.modeling_get import GETPolicy, tokens
 from lerobot_get.policies.get.structure import HandBank
 
 PRECISIONS = {"fp32": torch.float32, "bf16": torch.bfloat16}
 SYNTHETIC_FRAMES = 20000  # the end-to-end loop's dataset when none is given
-
-
-def policy_config(preset: str, device: str = "cpu", **overrides) -> GETConfig:
-    return GETConfig(preset=preset, device=device, push_to_hub=False,
-                     input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in OBSERVATION_FEATURES.items()},
-                     output_features={ACTION: PolicyFeature(FeatureType.ACTION, ACTION_SHAPE)}, **overrides)
 
 
 class ReferenceEncoder(nn.Module):
@@ -53,12 +47,17 @@ class ReferenceEncoder(nn.Module):
 
 def _timed(step, seconds: float) -> float:
     """Seconds per call of ``step`` (after one warm-up call), over at least ``seconds``."""
+    return _timed_wall_cpu(step, seconds)[0]
+
+
+def _timed_wall_cpu(step, seconds: float) -> tuple[float, float]:
+    """Wall and process CPU seconds per call of ``step`` (after one warm-up call), over at least ``seconds``."""
     step()
-    n, start = 0, time.perf_counter()
+    n, start, cpu = 0, time.perf_counter(), time.process_time()
     while (elapsed := time.perf_counter() - start) < seconds or n < 3:
         step()
         n += 1
-    return elapsed / n
+    return elapsed / n, (time.process_time() - cpu) / n
 
 
 def matmul_gflops(m: int, k: int, n: int, dtype: torch.dtype, seconds: float = 1.0) -> float:
@@ -102,8 +101,8 @@ def training_flops(policy: GETPolicy, batch: dict) -> float:
     return float(counter.get_total_flops())
 
 
-def _reference_rate(config: GETConfig, batch: dict, seconds: float) -> float:
-    """Samples/s of the fp32 reference encoder learning the same graph bias tables."""
+def _reference_step(config: GETConfig, batch: dict):
+    """One training step of the fp32 reference encoder learning the same graph bias tables (Adam)."""
     policy = GETPolicy(config).train()
     reference = ReferenceEncoder(config).train()
     optimizer = torch.optim.Adam([*reference.parameters(), *policy.model.attention_bias.parameters()])
@@ -120,7 +119,7 @@ def _reference_rate(config: GETConfig, batch: dict, seconds: float) -> float:
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
-    return b / _timed(step, seconds)
+    return step
 
 
 def select_action_ms(config: GETConfig, calls: int = 200) -> tuple[float, float]:
@@ -142,27 +141,56 @@ def select_action_ms(config: GETConfig, calls: int = 200) -> tuple[float, float]
     return float(np.percentile(times, 50)), float(np.percentile(times, 99))
 
 
-def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, peak_gflops: float | None = None) -> dict:
-    """Training samples/s per precision (the config's default first), the reference, latency, FLOP/s."""
-    default = policy_config(preset)
+def bench_preset(preset: str, batch_size: int = 256, seconds: float = 10.0, peak_gflops: float | None = None,
+                 rounds: int = 4) -> dict:
+    """GET's training samples/s per precision this CPU runs (the config's default first) against the fp32
+    reference, then FLOP/s and ``select_action`` latency.
+
+    Args:
+        preset: ``paper`` or ``small``.
+        batch_size: samples per step, hands drawn round-robin from the train split.
+        seconds: measuring time per configuration, split over ``rounds`` alternating rounds (GET, then the
+            reference, in every round); rates are the rounds' medians and ``speedup_vs_reference`` the
+            median of the per-round ratios, so load that drifts between rounds cancels.
+        peak_gflops: the machine's best matmul GFLOP/s, for ``fraction_of_peak``.
+
+    Returns:
+        Rates (samples/s of wall time, and per second of process CPU time: the share of the cores this
+        process got), the speed-ups, FLOPs per sample, parameters, ``select_action`` p50 / p99 (ms).
+    """
+    default = demo_schema_config(preset)
     precisions = ["bf16", "fp32"] if default.use_amp else ["fp32", "bf16"]
+    # a precision this CPU does not run (bf16 without bf16 matmul: GETConfig turns it off) is not measured
+    precisions = [p for p in precisions if demo_schema_config(preset, use_amp=p == "bf16").use_amp == (p == "bf16")]
     batch = history_batch(batch_size, default.history)
-    result: dict = {"precision": precisions[0], "batch_size": batch_size}
+    steps = {}
     for name in precisions:
         torch.manual_seed(0)
-        policy = GETPolicy(policy_config(preset, use_amp=name == "bf16")).train()
-        rate = batch_size / _timed(_train_step(policy, torch.optim.Adam(policy.parameters()), batch), seconds)
-        result.setdefault("train_samples_per_s", round(rate, 1))
-        result[f"train_samples_per_s_{name}"] = round(rate, 1)
+        policy = GETPolicy(demo_schema_config(preset, use_amp=name == "bf16")).train()
+        steps[name] = _train_step(policy, torch.optim.Adam(policy.parameters()), batch)
         if name == precisions[0]:
             flops = training_flops(policy, batch) / batch_size
-            result["parameters"] = sum(p.numel() for p in policy.model.parameters())
-    reference = _reference_rate(default, batch, seconds)
+            parameters = sum(p.numel() for p in policy.model.parameters())
+    steps["reference"] = _reference_step(default, batch)
+    wall, cpu = {name: [] for name in steps}, {name: [] for name in steps}
+    for _ in range(rounds):
+        for name, step in steps.items():
+            wall_s, cpu_s = _timed_wall_cpu(step, seconds / rounds)
+            wall[name].append(batch_size / wall_s)
+            cpu[name].append(batch_size / cpu_s)
+    wall, cpu = ({k: np.array(v) for k, v in d.items()} for d in (wall, cpu))
+    rate = float(np.median(wall[precisions[0]]))
     p50, p99 = select_action_ms(default)
-    result.update(reference_samples_per_s=round(reference, 1),
-                  speedup_vs_reference=round(result["train_samples_per_s"] / reference, 3),
-                  train_gflop_per_sample=round(flops / 1e9, 4),
-                  train_gflops=round(flops * result["train_samples_per_s"] / 1e9, 1),
+    result: dict = {"precision": precisions[0], "batch_size": batch_size, "rounds": rounds,
+                    "train_samples_per_s": round(rate, 1), "parameters": parameters}
+    result.update({f"train_samples_per_s_{name}": round(float(np.median(wall[name])), 1) for name in precisions})
+    result.update(reference_samples_per_s=round(float(np.median(wall["reference"])), 1),
+                  speedup_vs_reference=round(float(np.median(wall[precisions[0]] / wall["reference"])), 3),
+                  speedup_vs_reference_per_round=[round(float(r), 3) for r in wall[precisions[0]] / wall["reference"]],
+                  train_samples_per_cpu_s=round(float(np.median(cpu[precisions[0]])), 1),
+                  reference_samples_per_cpu_s=round(float(np.median(cpu["reference"])), 1),
+                  speedup_vs_reference_cpu_time=round(float(np.median(cpu[precisions[0]] / cpu["reference"])), 3),
+                  train_gflop_per_sample=round(flops / 1e9, 4), train_gflops=round(flops * rate / 1e9, 1),
                   select_action_ms_p50=round(p50, 3), select_action_ms_p99=round(p99, 3))
     if peak_gflops:
         result["fraction_of_peak"] = round(result["train_gflops"] / peak_gflops, 3)
@@ -194,7 +222,7 @@ def end_to_end(root: Path, preset: str, batch_size: int, seconds: float) -> dict
 
     from lerobot_get.policies.get.processor_get import make_get_pre_post_processors
 
-    config = policy_config(preset)
+    config = demo_schema_config(preset)
     meta = LeRobotDatasetMetadata("local/" + root.name, root=root)
     dataset = LeRobotDataset("local/" + root.name, root=root, delta_timestamps=resolve_delta_timestamps(config, meta))
     policy = GETPolicy(config, dataset_meta=dataset.meta).train()
@@ -225,7 +253,7 @@ def bench_policy(seconds: float = 10.0, batch_size: int = 256, dataset: str | Pa
     for name, dtype in PRECISIONS.items():
         peaks[name] = {"2048x2048x2048": round(matmul_gflops(2048, 2048, 2048, dtype), 1)}
         for preset in ("paper", "small"):
-            d = policy_config(preset).dim_model
+            d = demo_schema_config(preset).dim_model
             gflops = matmul_gflops(shape_tokens, d, 3 * d, dtype)
             peaks[name][f"{preset}_qkv_{shape_tokens}x{d}x{3 * d}"] = round(gflops, 1)
     native = ["fp32"] + (["bf16"] if native_bf16() else [])
