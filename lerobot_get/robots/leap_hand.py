@@ -166,7 +166,7 @@ class LeapHand(Robot):
         if wrong:
             raise RobotError(f"calibration file {path}: motor(s) {sorted(wrong, key=int)} have a wrong id, drive mode "
                              f"or a homing offset past one turn (|offset| > {SAFE_TICKS[1]} ticks): {wrong}; "
-                             "run lerobot-calibrate again")
+                             "delete it and run lerobot-calibrate")  # which reads this file first: it stays refused
 
     def _store_calibration(self, calibration: dict[str, MotorCalibration]) -> None:
         """The backend's new homing, kept as this robot's calibration and written to its file."""

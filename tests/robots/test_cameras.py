@@ -195,7 +195,8 @@ def test_lerobot_record_refuses_a_bad_camera_in_one_line(tmp_path):
         "--dataset.repo_id=local/x", f"--dataset.root={tmp_path / 'x'}", "--dataset.single_task=rotate",
         "--dataset.fps=20", "--dataset.push_to_hub=false", cwd=tmp_path)
     assert result.returncode != 0
-    errors = re.findall(r"RobotError: (.*)", result.stdout + result.stderr)
+    errors = re.findall(r"^lerobot-record: error: (.*)", result.stderr, re.M)  # one line, no traceback
+    assert "Traceback" not in result.stderr, result.stderr[-3000:]
     assert errors and "is a leap_twin camera" in errors[-1] and "--robot.backend=sim" in errors[-1], \
         (result.stdout + result.stderr)[-3000:]
     assert not (tmp_path / "x").exists()

@@ -59,7 +59,8 @@ def test_lerobot_rollout_at_its_default_30_fps_refuses_and_runs_with_the_overrid
     cached_grasps("139")
     refused = _rollout(tmp_path)  # lerobot-rollout's default --fps=30
     assert refused.returncode != 0
-    errors = re.findall(r"RobotError: (.*)", refused.stdout + refused.stderr)
+    errors = re.findall(r"^lerobot-rollout: error: (.*)", refused.stderr, re.M)  # one line, no traceback
+    assert "Traceback" not in refused.stderr, refused.stderr[-3000:]
     assert errors and "set up for 20 Hz" in errors[-1] and re.search(r"runs at (2[89]|3[01])\.\d Hz", errors[-1]), \
         (refused.stdout + refused.stderr)[-3000:]
     ran = _rollout(tmp_path, "--robot.control_rate_hz=30")

@@ -474,7 +474,8 @@ def _calibration(ids, offset=0):
     (_calibration(_ids("001")),
      r"is for motors \['0', '1', .*'15'\], but hand 139 has .* \(another variant's file\?\)"),
     (_calibration(_ids("139"), offset=10**9), r"motor\(s\) \['0', '1', .*\] have a wrong id, drive mode or a homing "
-                                              r"offset past one turn \(\|offset\| > 4095 ticks\)"),
+                                              r"offset past one turn \(\|offset\| > 4095 ticks\).*; delete it and run "
+                                              r"lerobot-calibrate"),
     ("{not json", r"is unreadable \(.*\); delete it and run lerobot-calibrate"),
     ({"0": {"id": "zero"}}, r"is unreadable"),
 ])
