@@ -1,4 +1,4 @@
-"""``lerobot-get hand``: the LEAP hand family (list, show, fk, export, render, add) and a real hand's check."""
+"""``lerobot-get hand``: the LEAP hand family (list, show, fk, export, render, add, sweep) and a real hand's check."""
 
 from __future__ import annotations
 
@@ -155,6 +155,32 @@ def cmd_add(args) -> None:
           f"files in {target}")
 
 
+def cmd_sweep(args) -> None:
+    from lerobot_get.hands.sweep import FK_TOLERANCE_M, HOLD_S, read_reference, sweep
+
+    reference = read_reference(args.reference) if args.reference else None
+    summary = sweep(hand_ids(args.ids or ["all"]), args.workers, reference)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        print(f"{summary['hands']} hands in {summary['sweep_wall_s']:.1f} s: FK within "
+              f"{summary['max_fk_err_urdf_m']:.1e} m of yourdfpy and {summary['max_fk_err_mujoco_m']:.1e} m of MuJoCo "
+              f"(tolerance {FK_TOLERANCE_M:g} m); deepest contact at the zero pose "
+              f"{summary['max_start_penetration_m']:.1e} m; held {HOLD_S:g} s: sag {summary['max_hold_abs_q_rad']:.3f} "
+              f"rad, |qvel| {summary['max_hold_abs_qvel_rad_s']:.1e} rad/s, "
+              f"{'all finite' if summary['all_finite'] else 'NOT all finite'}")
+        if reference is not None:
+            print(f"GET-Zero's table: {summary['reference_ids']} hands compared, "
+                  f"{len(summary['reference_mismatches'])} differ")
+    bad = {**{i: ", ".join(f) for i, f in summary["failures"].items()},
+           **{i: "differs from GET-Zero's table in " + ", ".join(f)
+              for i, f in summary.get("reference_mismatches", {}).items()}}
+    if bad:
+        shown = "; ".join(f"{i}: {why}" for i, why in list(bad.items())[:5])
+        raise HandError(f"{len(bad)} of {summary['hands']} hands fail the sweep: {shown}"
+                        + (f"; and {len(bad) - 5} more" if len(bad) > 5 else ""))
+
+
 def cmd_hand_check(args) -> None:
     from lerobot_get.robots.motors import check_hand
 
@@ -176,7 +202,7 @@ def cmd_hand_check(args) -> None:
 
 
 def add_parser(sub) -> None:
-    hand = sub.add_parser("hand", help="the LEAP hand family: list, show, fk, export, render, add")
+    hand = sub.add_parser("hand", help="the LEAP hand family: list, show, fk, export, render, add, sweep")
     hs = hand.add_subparsers(dest="command", required=True)
 
     p = hs.add_parser("list", help="list hand ids (GET-Zero 001-633 and user hands)")
@@ -215,6 +241,15 @@ def add_parser(sub) -> None:
     p.add_argument("--name", help="id for the new hand (default: the YAML's name or the URDF file name)")
     p.add_argument("--force", action="store_true", help="replace an existing user hand of that name")
     p.set_defaults(func=cmd_add)
+
+    p = hs.add_parser("sweep", help="check hands end to end: build, export URDF + MJCF, reload, FK three ways, "
+                                    "hold the zero pose; optionally against GET-Zero's embodiment table")
+    p.add_argument("ids", nargs="*", metavar="ID", help="hand ids or names, or 'all' (default: all 633)")
+    p.add_argument("--reference", metavar="FILE",
+                   help="GET-Zero's embodiment table (JSON) to compare joint sets, DFS order and extended links with")
+    p.add_argument("--workers", type=int, default=1, help="processes checking hands side by side")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=cmd_sweep)
 
     p = hs.add_parser("check", help="broadcast-ping a real hand's motors: missing / unexpected ids, voltages, "
                                     "temperatures")
