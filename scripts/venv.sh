@@ -4,7 +4,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
-if [ ! -x "$VENV/bin/python" ] || [ ! -x "$VENV/bin/ruff" ] || ! "$VENV/bin/python" -c "import lerobot_get, lerobot, mujoco, pytest" 2>/dev/null; then
+if [ ! -x "$VENV/bin/python" ] || [ ! -x "$VENV/bin/ruff" ] || ! "$VENV/bin/python" -c "import lerobot_get, lerobot, mujoco, pytest, ray" 2>/dev/null; then
   PY=""
   for cand in python3.12 python3.13 python3; do
     if command -v "$cand" >/dev/null 2>&1 && "$cand" -c 'import sys; sys.exit(sys.version_info < (3, 12))' 2>/dev/null; then

@@ -124,3 +124,14 @@ def trained_get(demos, tmp_path_factory):
                          "--save_freq=4", "--num_workers=0", "--log_freq=2", f"--output_dir={out}", cwd=out.parent)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     return out / "checkpoints" / "000004" / "pretrained_model"
+
+
+@pytest.fixture(scope="session")
+def ray_cluster(session_home):
+    """A local Ray cluster of this machine with 2 CPUs (two one-thread workers), started after
+    $LEROBOT_GET_HOME is set so its workers share the run's grasp caches; ``--ray`` jobs run there."""
+    import ray
+
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()

@@ -1,8 +1,8 @@
 """The package's stages import one way: a stage never imports a later one (module- and function-level).
 
 hand_configs -> hands -> conventions -> session -> sim -> experts -> datasets -> policies -> eval / robots
--> bench -> cli; ``lerobot_get`` itself (``__init__``), ``paths``, ``files`` and ``machine`` are below everything,
-and ``errors`` below them too (every module raises the package's errors); eval and robots are one level,
+-> bench -> cli; ``lerobot_get`` itself (``__init__``), ``paths``, ``files``, ``machine`` and ``jobs`` are below
+everything, and ``errors`` below them too (every module raises the package's errors); eval and robots are one level,
 and neither imports the other.
 """
 
@@ -15,8 +15,8 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "lerobot_get"
 # (level, stage): a module may import its own stage or any stage of a lower level.
-STAGES = {"": 0, "paths": 0, "errors": -1, "files": 0, "machine": 0, "hands": 1, "conventions": 2, "session": 3,
-          "sim": 4, "experts": 5, "datasets": 6, "policies": 7, "eval": 8, "robots": 8, "bench": 9,
+STAGES = {"": 0, "paths": 0, "errors": -1, "files": 0, "machine": 0, "jobs": 0, "hands": 1, "conventions": 2,
+          "session": 3, "sim": 4, "experts": 5, "datasets": 6, "policies": 7, "eval": 8, "robots": 8, "bench": 9,
           "cli": 10}
 
 

@@ -34,3 +34,11 @@ def config_errors():
         raise
     except ValueError as e:
         raise LerobotGetError(str(e)) from None
+
+
+def add_ray_argument(parser) -> None:
+    """``--ray ADDRESS``: the independent jobs of a command as Ray tasks (:func:`lerobot_get.jobs.run_jobs`)."""
+    parser.add_argument("--ray", metavar="ADDRESS",
+                        help="run the independent jobs as Ray tasks: 'auto' joins the cluster `ray start` runs on this "
+                             "machine, or give its address (HOST:PORT); paths must be the same on every worker "
+                             "(a shared filesystem); needs pip install 'lerobot_policy_get[ray]'")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import json
 
-from lerobot_get.cli.common import config_errors
+from lerobot_get.cli.common import add_ray_argument, config_errors
 from lerobot_get.errors import LerobotGetError
 
 
@@ -49,7 +49,7 @@ def cmd_experiment_table1(args) -> None:
     from lerobot_get.eval.report import table_markdown
     from lerobot_get.eval.table1 import table1
 
-    table = table1(_experiment_config(args), progress=not args.json)
+    table = table1(_experiment_config(args), progress=not args.json, ray=args.ray)
     if args.json:
         print(json.dumps({k: v for k, v in table.items() if k != "runs"}))
         return
@@ -61,7 +61,7 @@ def cmd_experiment_dataset_size(args) -> None:
     from lerobot_get.eval.dataset_size import dataset_size
 
     extra = ({"sizes": tuple(args.sizes)} if args.sizes else {}) | ({} if args.rows else {"rows": ("GET", "ET")})
-    result = dataset_size(_experiment_config(args, **extra), progress=not args.json)
+    result = dataset_size(_experiment_config(args, **extra), progress=not args.json, ray=args.ray)
     _print_curves(args, result, f"train hands (order {' '.join(result['order'])}); dataset_size.json", "hands")
 
 
@@ -79,7 +79,7 @@ def cmd_experiment_data_hours(args) -> None:
     from lerobot_get.eval.data_hours import data_hours
 
     extra = ({"hours": tuple(args.hours)} if args.hours else {}) | ({} if args.rows else {"rows": ("GET",)})
-    result = data_hours(_experiment_config(args, **extra), progress=not args.json)
+    result = data_hours(_experiment_config(args, **extra), progress=not args.json, ray=args.ray)
     _print_curves(args, result, f"demo hours per train hand, {result['samples_per_run']} samples per run; "
                   "data_hours.json", "h")
 
@@ -99,7 +99,7 @@ def cmd_experiment_zero_shot(args) -> None:
         policies[name] = path
     with config_errors():  # ExperimentConfig checks the values
         table = zero_shot(policies, args.out, args.split_set, args.hands_per_category, args.envs, args.eval_steps,
-                          args.threads, progress=not args.json)
+                          args.threads, progress=not args.json, ray=args.ray)
     if args.json:
         print(json.dumps({k: v for k, v in table.items() if k != "runs"}))
         return
@@ -170,6 +170,7 @@ def add_parser(sub) -> None:
     runs.add_argument("--policy-arg", action="append", metavar="NAME=VALUE",
                       help="a GET setting for every row (lerobot-train --policy.NAME=VALUE), e.g. "
                            "embedding_dropout=0.1; repeat for more")
+    add_ray_argument(runs)
     runs.add_argument("--json", action="store_true")
     p = xs.add_parser("table1", parents=[runs], help="Table 1: rows x seeds trained by lerobot-train, scored on "
                                                     "train, new_graph, new_geo, new_graph_geo hands")
@@ -196,6 +197,7 @@ def add_parser(sub) -> None:
     p.add_argument("--envs", type=int, default=32)
     p.add_argument("--eval-steps", type=int, default=400, help="control steps per hand (20 Hz)")
     p.add_argument("--threads", type=int, default=2)
+    add_ray_argument(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_experiment_zero_shot)
 

@@ -6,7 +6,7 @@ import argparse
 import json
 from pathlib import Path
 
-from lerobot_get.cli.common import config_errors, hand_ids
+from lerobot_get.cli.common import add_ray_argument, config_errors, hand_ids
 from lerobot_get.errors import ExpertError
 from lerobot_get.files import writer_lock
 from lerobot_get.hands import get_hand
@@ -15,8 +15,8 @@ from lerobot_get.paths import SHIPPED_EXPERTS
 
 def _expert_config(args):
     """The flags of a training: the run's own here (--seed, --iterations, --minutes), the config's
-    (--envs, --threads) checked by ExpertConfig itself, --reward-scale by ``scaled_reward``."""
-    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig, scaled_reward
+    (--envs, --threads) checked by ExpertConfig itself."""
+    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig
 
     seed = getattr(args, "seed", 0)  # farm has --seeds, all >= 0
     if seed < 0:
@@ -24,23 +24,7 @@ def _expert_config(args):
     if args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
         raise ExpertError(f"{COUNTS_RULE}, got iterations {args.iterations}, minutes {args.minutes}")
     with config_errors():
-        config = ExpertConfig(num_envs=args.envs, threads=args.threads)
-    return scaled_reward(config, _reward_scales(args.reward_scale or []))
-
-
-def _reward_scales(items: list[str]) -> dict[str, float]:
-    """``--reward-scale TERM=FACTOR`` flags as ``{term: factor}``; a malformed or repeated one is refused."""
-    scales = {}
-    for item in items:
-        term, _, factor = item.partition("=")
-        try:
-            value = float(factor)
-        except ValueError:
-            raise ExpertError(f"--reward-scale {item!r}: want TERM=FACTOR, e.g. drop=3") from None
-        if term in scales:
-            raise ExpertError(f"--reward-scale names {term} twice; give each term once")
-        scales[term] = value
-    return scales
+        return ExpertConfig(num_envs=args.envs, threads=args.threads)
 
 
 def _stop_at(args) -> float | None:
@@ -50,7 +34,6 @@ def _stop_at(args) -> float | None:
 
 
 def cmd_expert_train(args) -> None:
-    from lerobot_get.experts.farm import replace_expert_folder
     from lerobot_get.experts.policy import resolve_expert
     from lerobot_get.experts.train import BAR, train_expert
     from lerobot_get.experts.warm_start import nearest_expert
@@ -71,19 +54,13 @@ def cmd_expert_train(args) -> None:
                                     stop_at=stop_at)
     except (FileExistsError, FileNotFoundError) as e:
         raise ExpertError(str(e)) from None
-    shipped = None
-    if args.ship and manifest["passes"]:  # as the farm ships: only an expert that meets the bar
-        shipped = Path(args.ship) / hand.id
-        replace_expert_folder(shipped, out / "policy.pt", manifest)
     if args.json:
-        report = {k: v for k, v in manifest.items() if k != "config"}
-        print(json.dumps(report | ({"shipped": shipped and str(shipped)} if args.ship else {})))
+        print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
         return
     score = manifest["score"]
-    ship = "" if not args.ship else f"; shipped to {shipped}" if shipped else "; not shipped"
     print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
           f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
-          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}{ship}")
+          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}")
 
 
 def cmd_expert_farm(args) -> None:
@@ -98,7 +75,7 @@ def cmd_expert_farm(args) -> None:
     config = _expert_config(args)
     summaries = farm(hand_ids(args.hands), args.out, seeds=args.seeds, shard=shard, iterations=args.iterations,
                      minutes=args.minutes, config=config, progress=not args.json, ship=args.ship, screen=args.screen,
-                     warm_start=args.warm_start, stop_at=_stop_at(args))
+                     warm_start=args.warm_start, stop_at=_stop_at(args), ray=args.ray)
     if args.json:
         print(json.dumps(summaries))
         return
@@ -146,9 +123,6 @@ def add_parser(sub) -> None:
     training.add_argument("--threads", type=int, default=2)
     training.add_argument("--stop-at", type=float, metavar="DEG_S",
                           help="stop at the first quick evaluation with >= DEG_S deg/s and <= 2 drops/min")
-    training.add_argument("--reward-scale", action="append", metavar="TERM=FACTOR",
-                          help="multiply a reward term (drop, pose, torque, cube_linvel, yaw_rate) or bound "
-                               "(yaw_rate_clip, cube_linvel_cap) by FACTOR; repeatable (e.g. drop=3)")
     training.add_argument("--json", action="store_true")
 
     p = es.add_parser("train", parents=[training], help="train one expert")
@@ -156,8 +130,6 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
-    p.add_argument("--ship", help="if the expert meets the bar, copy its policy.pt + manifest.json to SHIP/<hand>/ "
-                                  "(e.g. checkpoints/experts), as the farm does")
     p.add_argument("--warm-start", metavar="EXPERT",
                    help="begin from a shipped expert's actor, weights mapped by motor id: 'nearest' (by graph), "
                         "expert:ID, or a policy.pt path (one of --hand's own runs, checkpoint.pt beside it, "
@@ -177,6 +149,7 @@ def add_parser(sub) -> None:
                    help="begin each hand from the nearest shipped expert by graph (under --ship if given)")
     p.add_argument("--ship", help="also copy each hand's best policy.pt + manifest.json to SHIP/<hand>/ "
                                   "(e.g. checkpoints/experts)")
+    add_ray_argument(p)
     p.set_defaults(func=cmd_expert_farm)
 
     p = es.add_parser("plot", help="learning curves of runs (deg/s vs wall time and env steps) as a PNG")

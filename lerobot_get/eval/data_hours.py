@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import asdict
+from functools import partial
 from pathlib import Path
 
 from tqdm import tqdm
@@ -21,6 +22,7 @@ from lerobot_get.eval.runs import (
     splits,
 )
 from lerobot_get.files import write_atomic
+from lerobot_get.jobs import Job, run_jobs
 
 
 def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -> list[int]:
@@ -45,28 +47,33 @@ def leading_episodes(episode_hands: list[str], hands: list[str], hours: float) -
     return chosen
 
 
-def data_hours(config: ExperimentConfig, progress: bool = True) -> dict:
+def data_hours(config: ExperimentConfig, progress: bool = True, ray: str | None = None) -> dict:
     """New Graph deg/s against demo hours per train hand (each hand's leading episodes, nested, counted
     as ``demos collect --hours`` counts them), one budget for every run: how many hours to collect. The
     run on the whole dataset is Table 1's (same folder). Writes data_hours.json (``points`` per run,
-    ``curves`` row -> hours -> [mean, std]) and .png."""
+    ``curves`` row -> hours -> [mean, std]) and .png. ``ray``: run the runs as Ray tasks
+    (:func:`~lerobot_get.jobs.run_jobs`)."""
     out = Path(config.out)
     split = splits(config)
+    on_workers = config if ray is None else config.resolved()
     hands = scored(config, split)["new_graph"]
     embodiments, lengths = check_dataset(config.dataset)
-    jobs = [(h, row, seed) for seed in range(config.seeds) for h in sorted(config.hours) for row in config.rows]
+    points, jobs = [], {}  # a folder two points share (two hours that both take every episode) is one job
+    for seed in range(config.seeds):
+        for hours in sorted(config.hours):
+            for row in config.rows:
+                episodes = leading_episodes(embodiments.episodes, split["train"], hours)
+                every = len(episodes) == len(lengths)
+                folder = run_folder(Path(on_workers.out), row, seed, None if every else f"{hours:g}h")
+                points.append(({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes)}, folder))
+                jobs.setdefault(folder, Job(f"{row} seed {seed} on {hours:g} h per hand", partial(
+                    new_graph_point, on_workers, row, seed, folder, split["train"], None if every else episodes,
+                    None if every else {"hours_per_hand": hours}, hands), config.threads, len(hands)))
     bar = tqdm(total=len(jobs) * len(hands), desc="data-hours hands scored", unit="hand",
                disable=None if progress else True)
-    points = []
-    for hours, row, seed in jobs:
-        episodes = leading_episodes(embodiments.episodes, split["train"], hours)
-        every = len(episodes) == len(lengths)
-        folder = run_folder(out, row, seed, None if every else f"{hours:g}h")
-        bar.set_postfix_str(f"training {row} seed {seed} on {hours:g} h per hand")
-        points.append({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes)}
-                      | new_graph_point(config, row, seed, folder, split["train"], None if every else episodes,
-                                         None if every else {"hours_per_hand": hours}, hands, bar))
+    results = dict(zip(jobs, run_jobs(list(jobs.values()), ray, bar), strict=True))
     bar.close()
+    points = [point | results[folder] for point, folder in points]
     result = {"curves": curves(points, "hours_per_hand", sorted(config.hours), config.rows, lambda h: f"{h:g}"),
               "points": points, "train_hands": split["train"], "new_graph_hands": hands,
               "samples_per_run": config.steps * config.batch_size,

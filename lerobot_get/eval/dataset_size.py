@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import asdict
+from functools import partial
 from pathlib import Path
 
 from tqdm import tqdm
@@ -22,6 +23,7 @@ from lerobot_get.eval.runs import (
     splits,
 )
 from lerobot_get.files import write_atomic
+from lerobot_get.jobs import Job, run_jobs
 
 
 def size_order(train: list[str]) -> list[str]:
@@ -31,31 +33,37 @@ def size_order(train: list[str]) -> list[str]:
     return first + known + sorted(h for h in train if h not in first and h not in known)
 
 
-def dataset_size(config: ExperimentConfig, progress: bool = True) -> dict:
+def dataset_size(config: ExperimentConfig, progress: bool = True, ray: str | None = None) -> dict:
     """Fig. 5: New Graph deg/s against the number of train hands (nested sets, ``size_order``), one
     budget for every run; the run on every train hand is Table 1's (same folder). Writes
-    dataset_size.json (``points`` per run, ``curves`` row -> hands -> [mean, std] over seeds) and .png."""
+    dataset_size.json (``points`` per run, ``curves`` row -> hands -> [mean, std] over seeds) and .png.
+    ``ray``: run the runs as Ray tasks (:func:`~lerobot_get.jobs.run_jobs`)."""
     out = Path(config.out)
     split = splits(config)
+    on_workers = config if ray is None else config.resolved()
     hands = scored(config, split)["new_graph"]
     order = size_order(split["train"])
     too_many = [n for n in config.sizes if n > len(order)]
     if too_many or not config.sizes:
         raise ExperimentError(f"sizes {too_many or '(none)'}: the split set has {len(order)} train hands")
     episode_hands = check_dataset(config.dataset)[0].episodes  # hand id of each episode, read once
-    jobs = [(n, row, seed) for seed in range(config.seeds) for n in sorted(config.sizes) for row in config.rows]
+    points, jobs = [], {}  # a folder two points share (the same size twice) is one job
+    for seed in range(config.seeds):
+        for n in sorted(config.sizes):
+            for row in config.rows:
+                every = n == len(order)
+                train = split["train"] if every else order[:n]
+                folder = run_folder(Path(on_workers.out), row, seed, None if every else f"{n}hands")
+                episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
+                points.append(({"hands": n, "train_hands": train}, folder))
+                jobs.setdefault(folder, Job(f"{row} seed {seed} on {n} hand(s)", partial(
+                    new_graph_point, on_workers, row, seed, folder, train, episodes, None, hands), config.threads,
+                    len(hands)))
     bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand",
                disable=None if progress else True)
-    points = []
-    for n, row, seed in jobs:
-        every = n == len(order)
-        train = split["train"] if every else order[:n]
-        folder = run_folder(out, row, seed, None if every else f"{n}hands")
-        bar.set_postfix_str(f"training {row} seed {seed} on {n} hand(s)")
-        episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
-        points.append({"hands": n, "train_hands": train}
-                      | new_graph_point(config, row, seed, folder, train, episodes, None, hands, bar))
+    results = dict(zip(jobs, run_jobs(list(jobs.values()), ray, bar), strict=True))
     bar.close()
+    points = [point | results[folder] for point, folder in points]
     result = {"curves": curves(points, "hands", sorted(config.sizes), config.rows, str), "points": points,
               "order": order, "new_graph_hands": hands,
               "command": command_line("dataset-size", config, ["--rows", *config.rows, "--sizes",

@@ -23,7 +23,8 @@ import shutil
 import subprocess
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -34,6 +35,7 @@ from lerobot_get.errors import ActionError, LerobotGetError
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set, split_set_names
+from lerobot_get.jobs import Job, run_jobs
 from lerobot_get.paths import SHIPPED_EXPERTS
 from lerobot_get.policies.get.configuration_get import ABLATIONS, PRESETS
 
@@ -108,6 +110,11 @@ class ExperimentConfig:
                 "preset": self.preset, "steps": self.steps,
                 "batch_size": self.batch_size, "lr": self.lr} | ({"policy_args": list(self.policy_args)}
                                                                  if self.policy_args else {})
+
+    def resolved(self) -> ExperimentConfig:
+        """This config with absolute ``dataset`` and ``out``, as Ray workers need them (their working
+        directory is not the caller's)."""
+        return replace(self, dataset=str(Path(self.dataset).resolve()), out=str(Path(self.out).resolve()))
 
     def protocol(self) -> dict:
         return {"envs": self.envs, "steps": self.eval_steps, "seed": 0, "physics": "fast"}
@@ -231,19 +238,17 @@ HANDS_PER_BATCH = 12  # hands scored together: one policy call per step for all 
 
 
 def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, threads: int = 2,
-                   bar: tqdm | None = None) -> dict:
+                   bar: tqdm | None = None, ray: str | None = None) -> dict:
     """Score ``spec`` (``get:CHECKPOINT``, or ``expert:`` for each hand's own expert) on each hand with
     ``protocol`` (``ExperimentConfig.protocol()``), ``HANDS_PER_BATCH`` hands at a time in one simulation
     (:func:`~lerobot_get.sim.evaluate.evaluate_many`), keeping each batch's results in ``path`` as it finishes.
+    ``ray``: run the batches as Ray tasks (:func:`~lerobot_get.jobs.run_jobs`; ``path`` stays on this machine).
 
     A kept result is reused only while the weights and the hand's grasp pose are the ones it was scored
     with (``weights_sha256``, ``grasp_pose``): another checkpoint under the same name, a re-shipped expert,
     or a hand whose episodes now start around another pose, is scored again. Results kept before these
     were recorded count as scored with the whole thumb's pose, which every hand had until the 3-joint
     thumb got its own."""
-    from lerobot_get.eval.sim_policy import hands_policy_factory
-    from lerobot_get.sim.evaluate import evaluate_many
-
     saved = read_json(path) or {"protocol": protocol, "hands": {}}
     if saved["protocol"] != protocol:
         raise ExperimentError(f"{path} holds scores of another protocol ({saved['protocol']}); use another --out")
@@ -262,25 +267,40 @@ def evaluate_hands(spec: str, hands: list[str], path: Path, protocol: dict, thre
         kept_pose = kept.get("grasp_pose", None if hand.has_short_thumb else stamps[hand_id]["grasp_pose"])
         if (not kept or kept.get("weights_sha256", digests[weights]) != digests[weights]
                 or kept_pose != stamps[hand_id]["grasp_pose"]):
-            todo.append(hand)
+            todo.append(hand_id)
         elif bar is not None:
             bar.update(1)
-    factory = hands_policy_factory(spec)
-    for first in range(0, len(todo), HANDS_PER_BATCH):
-        batch = todo[first:first + HANDS_PER_BATCH]
-        start = time.perf_counter()
-        try:
-            results = evaluate_many(batch, factory, envs=protocol["envs"], steps=protocol["steps"],
-                                    seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
-        except ActionError as e:
-            raise ActionError(f"{spec} on hands {' '.join(h.id for h in batch)}: {e}") from None
-        seconds = round((time.perf_counter() - start) / len(batch), 1)  # the batch's wall time, per hand
-        for hand, result in zip(batch, results, strict=True):
-            saved["hands"][hand.id] = result | {"eval_s": seconds, "batch": len(batch)} | stamps[hand.id]
+    if ray is not None and spec.startswith("get:") and Path(spec[4:]).exists():
+        spec = f"get:{Path(spec[4:]).resolve()}"  # a worker's working directory is not this one
+    batches = [todo[first:first + HANDS_PER_BATCH] for first in range(0, len(todo), HANDS_PER_BATCH)]
+
+    def keep(i: int, results: list[dict]) -> None:
+        for hand_id, result in zip(batches[i], results, strict=True):
+            saved["hands"][hand_id] = result | stamps[hand_id]
         write_atomic(path, json.dumps(saved, indent=1))
-        if bar is not None:
-            bar.update(len(batch))
+
+    run_jobs([Job(f"{spec} on hands {' '.join(batch)}", partial(_score_batch, spec, batch, protocol, threads),
+                  cpus=threads, units=len(batch)) for batch in batches], ray, bar, keep)
     return {h: saved["hands"][h] for h in hands}
+
+
+def _score_batch(spec: str, hand_ids: list[str], protocol: dict, threads: int, bar: tqdm | None = None) -> list[dict]:
+    """One batch of :func:`evaluate_hands`: ``spec`` on ``hand_ids`` in one simulation; each hand's result
+    with the batch's wall time per hand (``eval_s``, s) and size (``batch``)."""
+    from lerobot_get.eval.sim_policy import hands_policy_factory
+    from lerobot_get.sim.evaluate import evaluate_many
+
+    batch = [get_hand(h) for h in hand_ids]
+    start = time.perf_counter()
+    try:
+        results = evaluate_many(batch, hands_policy_factory(spec), envs=protocol["envs"], steps=protocol["steps"],
+                                seed=protocol["seed"], physics=protocol["physics"], threads=threads, progress=False)
+    except ActionError as e:
+        raise ActionError(f"{spec} on hands {' '.join(hand_ids)}: {e}") from None
+    seconds = round((time.perf_counter() - start) / len(batch), 1)  # the batch's wall time, per hand
+    if bar is not None:
+        bar.update(len(batch))
+    return [result | {"eval_s": seconds, "batch": len(batch)} for result in results]
 
 
 def category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | None:
@@ -293,8 +313,10 @@ def category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | N
 
 
 def new_graph_point(config: ExperimentConfig, row: str, seed: int, folder: Path, train: list[str],
-                     episodes: list[int] | None, subset: dict | None, hands: list[str], bar: tqdm) -> dict:
+                    episodes: list[int] | None, subset: dict | None, hands: list[str], bar: tqdm | None = None) -> dict:
     """Train (or find) one run on part of the dataset and score it on the New Graph ``hands``."""
+    if bar is not None:
+        bar.set_postfix_str(f"training {row} {folder.name} (log: {folder / 'train.log'})")
     checkpoint = train_run(config, row, seed, folder, train, episodes, subset)
     scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)
     deg, drops = category_scores(scores, hands)

@@ -5,6 +5,7 @@ resumption are :mod:`lerobot_get.eval.runs`'."""
 from __future__ import annotations
 
 from dataclasses import asdict
+from functools import partial
 from pathlib import Path
 
 from tqdm import tqdm
@@ -21,33 +22,46 @@ from lerobot_get.eval.runs import (
     train_run,
 )
 from lerobot_get.experts.policy import list_experts
+from lerobot_get.jobs import Job, run_jobs
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 
-def table1(config: ExperimentConfig, progress: bool = True) -> dict:
-    """Train and score every row x seed (resumable); write table1.json, table1.md and table1.png to ``out``."""
+def table1(config: ExperimentConfig, progress: bool = True, ray: str | None = None) -> dict:
+    """Train and score every row x seed (resumable); write table1.json, table1.md and table1.png to ``out``.
+    ``ray``: run the rows x seeds (and the experts' scoring) as Ray tasks (:func:`~lerobot_get.jobs.run_jobs`)."""
     out = Path(config.out)
     split = splits(config)
+    on_workers = config if ray is None else config.resolved()
     shown = scored(config, split)
     hands = [h for hands in shown.values() for h in hands]
     expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
-    pairs = [(row, seed) for seed in range(config.seeds) for row in config.rows]
+    pairs = list(dict.fromkeys((row, seed) for seed in range(config.seeds) for row in config.rows))
     bar = tqdm(total=len(pairs) * len(hands) + len(expert_hands), desc="table1 hands scored", unit="hand",
                disable=None if progress else True)
-    per_run: dict[str, dict[int, dict]] = {}
-    if expert_hands:
-        per_run[EXPERTS_ROW] = {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json",
-                                                  config.protocol(), config.threads, bar)}
-    for row, seed in pairs:
-        folder = run_folder(out, row, seed)
-        bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
-        checkpoint = train_run(config, row, seed, folder, split["train"], None)
-        bar.set_postfix_str(f"scoring {row} seed {seed}")
-        per_run.setdefault(row, {})[seed] = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json",
-                                                           config.protocol(), config.threads, bar)
+    experts_file = Path(on_workers.out) / "experts" / "eval.json"
+    jobs = ([Job(EXPERTS_ROW, partial(evaluate_hands, "expert:", expert_hands, experts_file, config.protocol(),
+                                      config.threads), config.threads, len(expert_hands))] if expert_hands else [])
+    jobs += [Job(f"{row} seed {seed}", partial(_row_seed, on_workers, row, seed, split["train"], hands), config.threads,
+                 len(hands)) for row, seed in pairs]
+    results = run_jobs(jobs, ray, bar)
     bar.close()
+    per_run: dict[str, dict[int, dict]] = {EXPERTS_ROW: {0: results.pop(0)}} if expert_hands else {}
+    for (row, seed), scores in zip(pairs, results, strict=True):
+        per_run.setdefault(row, {})[seed] = scores
     train_s = {row: {str(seed): read_json(run_folder(out, row, seed) / "run.json")["train_s"]
                      for seed in range(config.seeds)} for row in config.rows}
     command = command_line("table1", config, ["--rows", *config.rows])
     return write_table(out, "table1", per_run, split, shown, config.protocol(), asdict(config), config.split_set,
                        command, train_s)
+
+
+def _row_seed(config: ExperimentConfig, row: str, seed: int, train: list[str], hands: list[str],
+              bar: tqdm | None = None) -> dict:
+    """One row x seed: train (or resume, or find) its run on ``train``, then score it on ``hands``."""
+    folder = run_folder(Path(config.out), row, seed)
+    if bar is not None:
+        bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
+    checkpoint = train_run(config, row, seed, folder, train, None)
+    if bar is not None:
+        bar.set_postfix_str(f"scoring {row} seed {seed}")
+    return evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)

@@ -31,7 +31,7 @@ def trained_hands(checkpoint: Path) -> list[str] | None:
 
 def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "cpu_scale",
               hands_per_category: int | None = 2, envs: int = 32, eval_steps: int = 400, threads: int = 2,
-              progress: bool = True) -> dict:
+              progress: bool = True, ray: str | None = None) -> dict:
     """Trained checkpoints (name -> ``pretrained_model`` folder) and the shipped experts, scored like
     Table 1 on the first ``hands_per_category`` hands of each category; zero_shot.{json,md,png} in ``out``.
     Training (and so New Geo, their extensions) is the split set's train hands with a shipped expert
@@ -40,7 +40,8 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
     Args:
         policies: row name (e.g. GET, ET) -> checkpoint folder; the names GET, ET and ET+DFS get the ratio line.
         hands_per_category: None for every hand.
-        envs, eval_steps: the protocol per hand (control steps at 20 Hz)."""
+        envs, eval_steps: the protocol per hand (control steps at 20 Hz).
+        ray: score each batch of hands as a Ray task (:func:`~lerobot_get.jobs.run_jobs`)."""
     config = ExperimentConfig(dataset="", out=str(out), split_set=split_set_name, envs=envs, eval_steps=eval_steps,
                               threads=threads, hands_per_category=hands_per_category)
     out = Path(out)
@@ -60,11 +61,11 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
     bar = tqdm(total=len(policies) * len(hands) + len(expert_hands), desc="zero-shot hands scored", unit="hand",
                disable=None if progress else True)
     per_run = {EXPERTS_ROW: {0: evaluate_hands("expert:", expert_hands, out / "experts" / "eval.json",
-                                               config.protocol(), threads, bar)}}
+                                               config.protocol(), threads, bar, ray)}}
     for name, path in policies.items():
         bar.set_postfix_str(name)
         per_run[name] = {0: evaluate_hands(f"get:{path}", hands, out / name.replace("+", "_") / "eval.json",
-                                           config.protocol(), threads, bar)}
+                                           config.protocol(), threads, bar, ray)}
     bar.close()
     settings = {"policies": {k: str(v) for k, v in policies.items()}, "hands_per_category": hands_per_category,
                 "trained_on": seen}

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from functools import partial
 from pathlib import Path
 
 from lerobot_get.errors import ExpertError
@@ -18,6 +19,7 @@ from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
 from lerobot_get.experts.warm_start import nearest_expert
 from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, get_hand
+from lerobot_get.jobs import Job, run_jobs
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 
@@ -34,7 +36,7 @@ def parse_shard(text: str) -> tuple[int, int]:
 def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int, int] = (0, 1),
          iterations: int = 700, minutes: float | None = None, config: ExpertConfig | None = None,
          progress: bool = True, ship: str | Path | None = None, screen: int | None = None,
-         warm_start: bool = False, stop_at: float | None = None) -> list[dict]:
+         warm_start: bool = False, stop_at: float | None = None, ray: str | None = None) -> list[dict]:
     """Returns one summary per hand of this shard: best seed, its score, and whether it passes; the
     shard's ``farm-<i>-of-<n>.json`` holds them with the entries of hands farmed by earlier runs.
     With ``ship``, each hand's best ``policy.pt`` + ``manifest.json`` are also copied to ``ship/<hand>/``
@@ -42,9 +44,13 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
     first trains ``screen`` iterations and only the best of them goes on to ``iterations``: the
     seeds' learning curves part late (docs/experts.md, "The farm"), and 3 seeds at full length cost 3x. With
     ``warm_start``, each hand begins from the nearest shipped expert by graph (read when the hand starts,
-    so hands shipped earlier in the same farm count). ``stop_at``: see :func:`train_expert`.
+    so hands shipped earlier in the same farm count). ``stop_at``: see :func:`train_expert`. ``ray``: train
+    the hands as Ray tasks, one per hand with ``config.threads`` CPUs (:func:`~lerobot_get.jobs.run_jobs`;
+    ``out`` and ``ship`` on a filesystem every worker sees).
     """
-    out = Path(out)
+    out, ship = Path(out), None if ship is None else Path(ship)
+    if ray is not None:  # a worker's working directory is not this one
+        out, ship = out.resolve(), ship and ship.resolve()
     out.mkdir(parents=True, exist_ok=True)
     i, n = shard
     summary_file = out / f"farm-{i}-of-{n}.json"
@@ -56,34 +62,45 @@ def farm(hand_ids: list[str], out: str | Path, seeds: int = 3, shard: tuple[int,
         merged = _read_summaries(summary_file) | {s["hand"]: s for s in summaries}
         write_atomic(summary_file, json.dumps(sorted(merged.values(), key=lambda s: s["hand"]), indent=1) + "\n")
 
-    for hand_id in hand_ids[i::n]:
-        hand = get_hand(hand_id)
-        runs, errors = {}, {}  # seed -> manifest, seed -> error text
-        first = iterations if screen is None else min(screen, iterations)
-        train = {"out": out / hand.id, "minutes": minutes, "config": config, "progress": progress,
-                 "runs": runs, "errors": errors, "stop_at": stop_at,
-                 "warm_root": (Path(ship) if ship else SHIPPED_EXPERTS) if warm_start else None}
-        for seed in range(seeds):
-            _train_seed(hand, seed, first, **train)
-        if runs and first < iterations:  # only the screen's best seed gets the rest of the budget
-            _train_seed(hand, _best(runs.values())["seed"], iterations, **train)
-        manifests = list(runs.values())
-        summary = {"hand": hand.id, "errors": errors}
-        if manifests:
-            best = _best(manifests)
-            passes = meets_bar(best["score"])
-            for target in [out / hand.id / "best"] + ([Path(ship) / hand.id] if ship and passes else []):
-                replace_expert_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
-            summary |= {"best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
-                        "drops_per_min": best["score"]["drops_per_min"],
-                        "passes": passes,
-                        "seeds": {str(m["seed"]): m["score"]["deg_per_s"] for m in manifests}}
-        else:
-            summary |= {"best_seed": None, "deg_per_s": None, "passes": False, "seeds": {}}
+    def keep(_: int, summary: dict) -> None:  # after every hand
         summaries.append(summary)
-        write_summaries()  # after every hand
+        write_summaries()
+
+    settings = {"out": out, "seeds": seeds, "iterations": iterations, "screen": screen, "minutes": minutes,
+                "config": config, "ship": ship, "warm_start": warm_start, "stop_at": stop_at}
+    threads = (config or ExpertConfig()).threads
+    jobs = [Job(f"expert {hand_id}", partial(_farm_hand, hand_id, **settings), threads) for hand_id in hand_ids[i::n]]
+    results = run_jobs(jobs, ray, progress, keep)
     write_summaries()
-    return summaries
+    return results
+
+
+def _farm_hand(hand_id: str, progress: bool | None, *, out: Path, seeds: int, iterations: int, screen: int | None,
+               minutes: float | None, config: ExpertConfig | None, ship: Path | None, warm_start: bool,
+               stop_at: float | None) -> dict:
+    """One hand of the farm: train its seeds (the screen first), copy the best to ``best/`` (and ``ship``
+    when it passes); returns its summary entry. ``progress``: show the trainings' bars (None on Ray)."""
+    hand = get_hand(hand_id)
+    runs, errors = {}, {}  # seed -> manifest, seed -> error text
+    first = iterations if screen is None else min(screen, iterations)
+    train = {"out": out / hand.id, "minutes": minutes, "config": config, "progress": bool(progress),
+             "runs": runs, "errors": errors, "stop_at": stop_at,
+             "warm_root": (ship or SHIPPED_EXPERTS) if warm_start else None}
+    for seed in range(seeds):
+        _train_seed(hand, seed, first, **train)
+    if runs and first < iterations:  # only the screen's best seed gets the rest of the budget
+        _train_seed(hand, _best(runs.values())["seed"], iterations, **train)
+    manifests = list(runs.values())
+    summary = {"hand": hand.id, "errors": errors}
+    if not manifests:
+        return summary | {"best_seed": None, "deg_per_s": None, "passes": False, "seeds": {}}
+    best = _best(manifests)
+    passes = meets_bar(best["score"])
+    for target in [out / hand.id / "best"] + ([ship / hand.id] if ship and passes else []):
+        replace_expert_folder(target, out / hand.id / f"seed{best['seed']}" / "policy.pt", best)
+    return summary | {"best_seed": best["seed"], "deg_per_s": best["score"]["deg_per_s"],
+                      "drops_per_min": best["score"]["drops_per_min"], "passes": passes,
+                      "seeds": {str(m["seed"]): m["score"]["deg_per_s"] for m in manifests}}
 
 
 def _best(manifests) -> dict:

@@ -235,6 +235,29 @@ def test_data_hours_reuses_the_table_run_and_trains_on_each_hands_first_episodes
 
 
 @pytest.mark.slow
+def test_table1_on_ray_scores_like_here_and_reuses_the_finished_runs(tiny_table, ray_cluster):
+    """The rows x seeds as Ray tasks on a local cluster (2 workers): GET's lost scores are measured again on a
+    worker, the same as here (scoring is deterministic); nothing is trained again, ET's scores are kept."""
+    from lerobot_get.eval.table1 import table1
+
+    config, _ = tiny_table
+    get, et = _run(config, "GET"), _run(config, "ET")
+    logs = {p: (p / "train.log").stat().st_size for p in (get, et)}
+    before = json.loads((get / "eval.json").read_text())["hands"]
+    kept = (et / "eval.json").stat().st_mtime_ns
+    here = table1(config, progress=False)
+    (get / "eval.json").unlink()
+    on_ray = table1(config, progress=False, ray="auto")
+    again = json.loads((get / "eval.json").read_text())["hands"]
+    assert sorted(again) == sorted(before) == ["001", "004", "580", "590"]
+    assert all({k: v for k, v in again[h].items() if k != "eval_s"} == {k: v for k, v in before[h].items()
+                                                                         if k != "eval_s"} for h in before)
+    assert on_ray["rows"] == here["rows"] and on_ray["train_s"] == here["train_s"]
+    assert {p: (p / "train.log").stat().st_size for p in (get, et)} == logs  # nothing trained again
+    assert (et / "eval.json").stat().st_mtime_ns == kept
+
+
+@pytest.mark.slow
 def test_zero_shot_scores_shipped_style_checkpoints_beside_the_experts(trained_get, tmp_path, capsys):
     from conftest import prime_grasps
 
