@@ -15,8 +15,8 @@ from lerobot_get.paths import SHIPPED_EXPERTS
 
 def _expert_config(args):
     """The flags of a training: the run's own here (--seed, --iterations, --minutes), the config's
-    (--envs, --threads) checked by ExpertConfig itself."""
-    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig
+    (--envs, --threads) checked by ExpertConfig itself, --reward-scale by ``scaled_reward``."""
+    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig, scaled_reward
 
     seed = getattr(args, "seed", 0)  # farm has --seeds, all >= 0
     if seed < 0:
@@ -24,7 +24,23 @@ def _expert_config(args):
     if args.iterations < 1 or (args.minutes is not None and args.minutes <= 0):
         raise ExpertError(f"{COUNTS_RULE}, got iterations {args.iterations}, minutes {args.minutes}")
     with config_errors():
-        return ExpertConfig(num_envs=args.envs, threads=args.threads)
+        config = ExpertConfig(num_envs=args.envs, threads=args.threads)
+    return scaled_reward(config, _reward_scales(args.reward_scale or []))
+
+
+def _reward_scales(items: list[str]) -> dict[str, float]:
+    """``--reward-scale TERM=FACTOR`` flags as ``{term: factor}``; a malformed or repeated one is refused."""
+    scales = {}
+    for item in items:
+        term, _, factor = item.partition("=")
+        try:
+            value = float(factor)
+        except ValueError:
+            raise ExpertError(f"--reward-scale {item!r}: want TERM=FACTOR, e.g. drop=3") from None
+        if term in scales:
+            raise ExpertError(f"--reward-scale names {term} twice; give each term once")
+        scales[term] = value
+    return scales
 
 
 def _stop_at(args) -> float | None:
@@ -34,6 +50,7 @@ def _stop_at(args) -> float | None:
 
 
 def cmd_expert_train(args) -> None:
+    from lerobot_get.experts.farm import replace_expert_folder
     from lerobot_get.experts.policy import resolve_expert
     from lerobot_get.experts.train import BAR, train_expert
     from lerobot_get.experts.warm_start import nearest_expert
@@ -54,13 +71,19 @@ def cmd_expert_train(args) -> None:
                                     stop_at=stop_at)
     except (FileExistsError, FileNotFoundError) as e:
         raise ExpertError(str(e)) from None
+    shipped = None
+    if args.ship and manifest["passes"]:  # as the farm ships: only an expert that meets the bar
+        shipped = Path(args.ship) / hand.id
+        replace_expert_folder(shipped, out / "policy.pt", manifest)
     if args.json:
-        print(json.dumps({k: v for k, v in manifest.items() if k != "config"}))
+        report = {k: v for k, v in manifest.items() if k != "config"}
+        print(json.dumps(report | ({"shipped": shipped and str(shipped)} if args.ship else {})))
         return
     score = manifest["score"]
+    ship = "" if not args.ship else f"; shipped to {shipped}" if shipped else "; not shipped"
     print(f"expert {hand.id} seed {args.seed}: {score['deg_per_s']:.2f} deg/s, {score['drops_per_min']:.2f} drops/min "
           f"after {manifest['env_steps'] / 1e6:.1f}M steps in {manifest['wall_time_s'] / 60:.1f} min "
-          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}")
+          f"({'passes' if manifest['passes'] else 'below'} the bar: {BAR}); {out / 'policy.pt'}{ship}")
 
 
 def cmd_expert_farm(args) -> None:
@@ -123,6 +146,9 @@ def add_parser(sub) -> None:
     training.add_argument("--threads", type=int, default=2)
     training.add_argument("--stop-at", type=float, metavar="DEG_S",
                           help="stop at the first quick evaluation with >= DEG_S deg/s and <= 2 drops/min")
+    training.add_argument("--reward-scale", action="append", metavar="TERM=FACTOR",
+                          help="multiply a reward term (drop, pose, torque, cube_linvel, yaw_rate) or bound "
+                               "(yaw_rate_clip, cube_linvel_cap) by FACTOR; repeatable (e.g. drop=3)")
     training.add_argument("--json", action="store_true")
 
     p = es.add_parser("train", parents=[training], help="train one expert")
@@ -130,6 +156,8 @@ def add_parser(sub) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", help="run folder (default outputs/experts/<hand>/seed<seed>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--ship", help="if the expert meets the bar, copy its policy.pt + manifest.json to SHIP/<hand>/ "
+                                  "(e.g. checkpoints/experts), as the farm does")
     p.add_argument("--warm-start", metavar="EXPERT",
                    help="begin from a shipped expert's actor, weights mapped by motor id: 'nearest' (by graph), "
                         "expert:ID, or a policy.pt path (one of --hand's own runs, checkpoint.pt beside it, "
