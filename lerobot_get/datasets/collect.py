@@ -29,6 +29,7 @@ from lerobot_get.datasets.embodiments import (
 )
 from lerobot_get.datasets.merge import merge_demos
 from lerobot_get.datasets.schema import FEATURES, empty_frames
+from lerobot_get.errors import ActionError
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import Hand, hand_code
@@ -117,6 +118,10 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
     for t in range(steps):
         labels = [policy(obs) for policy, obs in zip(policies, observations, strict=True)]
         for task, view, label in zip(tasks, views, labels, strict=True):
+            if not np.isfinite(label).all():  # a label is recorded even where it is not executed (DAgger)
+                raise ActionError(f"hand {task.hand.id}'s expert gave a NaN or inf action "
+                                  f"({int((~np.isfinite(label)).sum())} of {label.size} values): its checkpoint "
+                                  "is broken; nothing of this round is written")
             slots = slot_index(task.hand)
             view["observation.state"][t] = to_slots(task.q, slots)
             view["observation.pd_target"][t] = to_slots(task.target, slots)
@@ -130,7 +135,10 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
         else:
             actions = labels
         for i, (task, action) in enumerate(zip(tasks, actions, strict=True)):
-            observations[i], _, terminated, _, info = task.step(action)
+            try:
+                observations[i], _, terminated, _, info = task.step(action)
+            except ActionError as e:  # the labels (and DART noise on them, clipped) are finite: the student is not
+                raise ActionError(f"hand {task.hand.id}, the student acting: {e}") from None
             yaw[i] += info["yaw_step"][alive[i]].sum()
             drops[i] += info["dropped"][alive[i]].sum()
             ended = alive[i] & terminated

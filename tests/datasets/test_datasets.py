@@ -314,6 +314,41 @@ def test_dart_noise_and_a_dagger_student_drive_but_the_expert_labels(small_grasp
         CollectConfig(action_noise=2.0)
 
 
+def test_an_expert_with_nan_weights_stops_the_collection_naming_its_hand(small_grasps, tmp_path, capsys):
+    """Its NaN labels are neither executed nor recorded, also where a student drives (DAgger)."""
+    import torch
+
+    from lerobot_get.errors import ActionError
+    from lerobot_get.experts.policy import ExpertPolicy
+    from lerobot_get.sim.evaluate import PerHand, ZeroPolicy
+    from lerobot_get.sim.task import CubeRotation, TaskConfig
+
+    broken = tmp_path / "experts" / "001"
+    broken.mkdir(parents=True)
+    module = torch.jit.load(str(_experts("001")["001"]))
+    with torch.no_grad():
+        for p in module.parameters():
+            p.fill_(float("nan"))
+    module.save(str(broken / "policy.pt"))
+    (broken / "manifest.json").write_bytes((_experts("001")["001"].parent / "manifest.json").read_bytes())
+    out = tmp_path / "demos"
+    assert main(["demos", "collect", "--hands", "001", "--experts", str(broken.parent), "--hours", "0.001",
+                 "--envs", "2", "--threads", "1", "--out", str(out)]) == 2
+    assert capsys.readouterr().err == ("lerobot-get: error: hand 001's expert gave a NaN or inf action (32 of 32 "
+                                       "values): its checkpoint is broken; nothing of this round is written\n")
+    assert not out.exists()
+
+    hand = get_hand("001")
+    task = CubeRotation(hand, small_grasps("001"), 2, TaskConfig(episode_steps=20), seed=0, threads=1, auto_reset=False)
+    try:
+        expert = ExpertPolicy.load(broken / "policy.pt", 2, hand)
+        student = PerHand([task], ZeroPolicy)  # a finite actor
+        with pytest.raises(ActionError, match="hand 001's expert gave a NaN or inf action"):
+            collect_module.rollout_round([task], [expert], [(0, 1, 0)], [2], actor=student)
+    finally:
+        task.close()
+
+
 def test_no_silent_duplicates(demos, tmp_path, capsys):
     """A hand named twice, a dataset merged with itself or a copy of it, --out inside an input: refused, one line,
     nothing written."""
