@@ -42,12 +42,27 @@ ENV_KEYS: dict[str, str] = {  # gym env observation key -> demo schema key
 
 
 def slot_index(hand: Hand) -> np.ndarray:
-    """Slot (motor id) of each of the hand's joints, in the hand's joint order."""
+    """Where each of the hand's joints sits among the 16 slots.
+
+    Args:
+        hand: the hand; its joints are named by LEAP motor id ("0".."15").
+
+    Returns:
+        (joints,) int array: the slot (index into ``MOTOR_IDS``) of each joint, in ``hand.joint_names`` order.
+    """
     return np.array([MOTOR_IDS.index(j) for j in hand.joint_names])
 
 
 def to_slots(values, slots: np.ndarray) -> np.ndarray:
-    """(..., joints) values in the hand's joint order -> (..., 16) float32, zero in the slots it lacks."""
+    """Spread per-joint values over the 16 motor-id slots.
+
+    Args:
+        values: (..., joints) values in the hand's joint order (angles in rad, actions, ...).
+        slots: (joints,) the hand's :func:`slot_index`.
+
+    Returns:
+        (..., 16) float32, the values in their motors' slots and 0 in the slots the hand lacks.
+    """
     values = np.asarray(values)
     out = np.zeros((*values.shape[:-1], SLOTS), dtype=np.float32)
     out[..., slots] = values
@@ -55,7 +70,15 @@ def to_slots(values, slots: np.ndarray) -> np.ndarray:
 
 
 def from_slots(values, slots: np.ndarray) -> np.ndarray:
-    """(..., 16) per-slot values -> (..., joints) in the hand's joint order."""
+    """Take a hand's joints out of the 16 motor-id slots (the inverse of :func:`to_slots`).
+
+    Args:
+        values: (..., 16) per-slot values.
+        slots: (joints,) the hand's :func:`slot_index`.
+
+    Returns:
+        (..., joints) in the hand's joint order, the dtype of ``values``.
+    """
     return np.asarray(values)[..., slots]
 
 
@@ -72,6 +95,9 @@ def next_target(target: np.ndarray, action: np.ndarray, lower: np.ndarray, upper
         action: (..., joints) delta actions, unitless (1 = 1/24 rad); must be finite.
         lower, upper: (joints,) joint limits, rad.
 
+    Returns:
+        (..., joints) the new PD targets, rad, within the limits.
+
     Raises:
         ActionError: ``action`` holds a NaN or inf.
     """
@@ -86,6 +112,14 @@ def next_target(target: np.ndarray, action: np.ndarray, lower: np.ndarray, upper
 
 
 def gait_phase(steps: np.ndarray, period: float) -> np.ndarray:
-    """(n, 2) sin, cos of the gait clock after ``steps`` control steps of an episode."""
+    """The gait clock (``observation.phase``) after some control steps of an episode.
+
+    Args:
+        steps: control steps since the episode began, any shape (flattened to n values).
+        period: the clock's period, s (``PHASE_PERIOD_S``).
+
+    Returns:
+        (n, 2) float64: sin and cos of 2π · steps · ``CONTROL_DT`` / period.
+    """
     angle = 2 * np.pi * np.asarray(steps, dtype=np.float64).reshape(-1) * CONTROL_DT / period
     return np.stack([np.sin(angle), np.cos(angle)], axis=1)

@@ -13,13 +13,29 @@ from lerobot_get.errors import LerobotGetError
 
 
 def umask() -> int:
+    """The process's file-mode creation mask, read without changing it.
+
+    Returns:
+        The mask (e.g. 0o022): permission bits new files do not get.
+    """
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
 def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write via a temp file in the same folder and rename it into place."""
+    """Write a file whole or not at all: via a temp file in the same folder, renamed into place.
+
+    A crash or a full disk leaves the old file (or none), never half of the new one; the new file gets
+    the mode a plain ``open`` would give it (0666 less the umask), not ``mkstemp``'s 0600.
+
+    Args:
+        path: the file to write; its folder must exist.
+        data: text (written in text mode) or bytes.
+
+    Raises:
+        OSError: the write failed; the error names ``path``, not the temp file, and the temp file is gone.
+    """
     try:
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", dir=path.parent)
     except OSError as e:  # name the file the user asked for, not the temp file
@@ -38,8 +54,17 @@ def write_atomic(path: Path, data: str | bytes) -> None:
 
 
 def folder_sha256(root: Path, metadata: tuple[str, ...] = ("meta",), listed: tuple[str, ...] = ("data",)) -> str:
-    """A folder's identity: the bytes of every file under ``metadata`` and the path and size of every file
-    under ``listed`` (a dataset's parquet data is named by its metadata, and hashing gigabytes is slow)."""
+    """A folder's identity, cheap enough for a dataset of gigabytes.
+
+    Args:
+        root: the folder (e.g. a LeRobot dataset root).
+        metadata: sub-folders whose files count by path, size and every byte.
+        listed: sub-folders whose files count by path and size only (a dataset's parquet data is named
+            by its metadata, and hashing gigabytes is slow).
+
+    Returns:
+        Hex SHA-256 over those files, in sorted path order (missing sub-folders count as empty).
+    """
     digest = hashlib.sha256()
     for sub, full in [(s, True) for s in metadata] + [(s, False) for s in listed]:
         for path in sorted(p for p in (root / sub).rglob("*") if p.is_file()):
@@ -50,7 +75,14 @@ def folder_sha256(root: Path, metadata: tuple[str, ...] = ("meta",), listed: tup
 
 
 def file_sha256(path: Path) -> str:
-    """Hex SHA-256 of a file's bytes: which weights a dataset or a kept score was made with."""
+    """Which weights a dataset or a kept score was made with.
+
+    Args:
+        path: the file (e.g. a checkpoint's ``model.safetensors``).
+
+    Returns:
+        Hex SHA-256 of its bytes.
+    """
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
@@ -61,6 +93,12 @@ def writer_lock(out: str | Path):
 
     The lock is ``filelock``'s (an OS lock on the hidden ``.<name>.lock`` beside ``out``): the OS drops it
     when the holder ends however it ends (SIGKILL too), so no stale lock ever needs deleting by hand.
+
+    Args:
+        out: the output folder or file; its parent is created if missing.
+
+    Raises:
+        LerobotGetError: another process holds the lock (one line naming ``out`` and the lock file).
     """
     import filelock
 

@@ -29,6 +29,13 @@ def hub_snapshot(repo_id: str, repo_type: str = "model") -> Path | None:
 
     Never touches the network: a download is the user's ``hf download`` (or LeRobot's own loading of a
     ``--policy.path=REPO_ID``), so importing the package stays offline.
+
+    Args:
+        repo_id: the Hub repository, ``owner/name``.
+        repo_type: ``"model"`` or ``"dataset"``.
+
+    Returns:
+        The snapshot folder in the Hub cache, or None when the repository is not cached.
     """
     from huggingface_hub import snapshot_download
     from huggingface_hub.errors import LocalEntryNotFoundError
@@ -40,9 +47,13 @@ def hub_snapshot(repo_id: str, repo_type: str = "model") -> Path | None:
 
 
 def shipped_experts() -> Path:
-    """The folder of shipped experts (``<hand>/policy.pt`` + ``manifest.json``): the checkout's
-    ``checkpoints/experts`` when present, else the cached snapshot of :data:`EXPERTS_REPO_ID`; where
-    neither exists, the checkout path (absent), so a lookup names it as empty."""
+    """The folder of shipped experts.
+
+    Returns:
+        The folder of ``<hand>/policy.pt`` + ``manifest.json``: the checkout's ``checkpoints/experts``
+        when present, else the cached snapshot of :data:`EXPERTS_REPO_ID`; where neither exists, the
+        checkout path (absent), so a lookup names it as empty.
+    """
     local = CHECKOUT / "checkpoints" / "experts"
     if local.is_dir():
         return local
@@ -55,6 +66,12 @@ def pretrained(spec: str | os.PathLike) -> str:
     A local folder must hold ``config.json``; anything else that is not a path on disk is taken as a Hub
     repo id (``owner/name``), which ``from_pretrained`` reads from the Hub, or from the local cache only
     when ``HF_HUB_OFFLINE=1``.
+
+    Args:
+        spec: a folder path or a Hub repo id.
+
+    Returns:
+        The folder path or the repo id, as a string.
 
     Raises:
         ValueError: a folder without ``config.json``, or neither a folder nor an ``owner/name`` id.
@@ -78,5 +95,9 @@ def __getattr__(name: str):
 
 
 def user_home() -> Path:
-    """Root for user-added hands and caches (``$LEROBOT_GET_HOME``, default ``~/.cache/lerobot_get``)."""
+    """Where the user's own files live: added hands (``hands/``) and grasp caches.
+
+    Returns:
+        ``$LEROBOT_GET_HOME``, default ``~/.cache/lerobot_get`` (not created here).
+    """
     return Path(os.environ.get("LEROBOT_GET_HOME", Path.home() / ".cache" / "lerobot_get"))

@@ -17,7 +17,15 @@ from lerobot_get.hands.spec import Hand
 
 
 class HandSession:
-    """One hand's control state between a robot observation and the action that answers it."""
+    """One hand's control state between a robot observation and the action that answers it.
+
+    Holds the episode's step count (the gait clock), the PD target the delta actions move (rad, in the
+    hand's joint order; None until the first observation sets it to the hand's pose) and whether an
+    observation still awaits its action.
+
+    Args:
+        hand: the hand the robot's frames belong to.
+    """
 
     def __init__(self, hand: Hand):
         self.hand = hand
@@ -26,12 +34,26 @@ class HandSession:
         self.reset()
 
     def reset(self) -> None:
+        """Start a new episode: step 0, no PD target yet (the next observation sets it), no action due."""
         self.steps = 0
         self.target: np.ndarray | None = None  # an episode starts with the PD target at the hand's pose
         self.awaiting_action = False
 
     def observe(self, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """A robot's ``observation.state`` -> (joints,) angles, (joints,) PD target, (1, 2) phase."""
+        """Read one robot observation and advance the gait clock by one control step.
+
+        Args:
+            state: the robot's ``observation.state``: (joints,) joint angles in rad in the hand's joint
+                order, or (2 * joints,) angles then velocities (rad/s; a ``leap_hand`` with
+                ``read_velocity``), of which the velocities are dropped.
+
+        Returns:
+            (joints,) angles (rad), (joints,) PD target (rad; on an episode's first observation the
+            angles clipped to the joint limits), and (1, 2) sin, cos of the gait clock.
+
+        Raises:
+            HandError: ``state`` has neither ``joints`` nor ``2 * joints`` values.
+        """
         q = np.asarray(state, dtype=np.float64).reshape(-1)
         n = len(self.slots)
         if q.size not in (n, 2 * n):  # angles, or angles then velocities (a leap_hand with read_velocity)
@@ -46,7 +68,18 @@ class HandSession:
         return q, self.target, phase
 
     def act(self, action: np.ndarray) -> np.ndarray:
-        """(1, 16) delta actions -> (joints,) absolute targets (rad) in the hand's joint order."""
+        """Turn the policy's delta action into the hand's next absolute PD target.
+
+        Args:
+            action: (16,) or (n, 16) delta actions per motor-id slot in [-1, 1] (1 = 1/24 rad); of
+                (n, 16) the last row is taken.
+
+        Returns:
+            (joints,) the new PD targets, rad, within the joint limits, in the hand's joint order.
+
+        Raises:
+            ActionError: the action holds a NaN or inf.
+        """
         delta = from_slots(np.asarray(action, dtype=np.float64).reshape(-1, SLOTS)[-1], self.slots)
         self.target = next_target(self.target, delta, self.hand.lower, self.hand.upper)
         self.awaiting_action = False
@@ -57,18 +90,34 @@ _session: HandSession | None = None
 
 
 def attach_hand(hand: Hand) -> HandSession:
-    """Make ``hand`` the one robot frames in this process belong to (a fresh episode)."""
+    """Make ``hand`` the one robot frames in this process belong to (a fresh episode).
+
+    Args:
+        hand: the connected robot's hand.
+
+    Returns:
+        The new :class:`HandSession`, now :func:`current_session`.
+    """
     global _session
     _session = HandSession(hand)
     return _session
 
 
 def detach_hand(hand: Hand) -> None:
+    """Forget the attached session if it is ``hand``'s (another hand attached since stays attached).
+
+    Args:
+        hand: the disconnecting robot's hand.
+    """
     global _session
     if _session is not None and _session.hand.id == hand.id:
         _session = None
 
 
 def current_session() -> HandSession | None:
-    """The attached hand's session, or None when no hand is attached."""
+    """The session of the hand this process's robot frames belong to.
+
+    Returns:
+        The attached :class:`HandSession`, or None when no hand is attached.
+    """
     return _session

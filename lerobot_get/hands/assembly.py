@@ -15,6 +15,19 @@ def assemble(hand_id: str, chains: dict[str, list[str]], extended: set[str], des
     A joint leaving link P is the original joint whose parent is P: it keeps that joint's origin
     xyz (a joint frame is tied to its parent link) and limits; a parent/child pair the full hand
     does not have gets GET-Zero's bridge rpy (and, for the thumb, motor 15's name).
+
+    Args:
+        hand_id: the hand's id or name.
+        chains: finger -> the link kinds it keeps after the palm, proximal first (one of the base's
+            chains, e.g. ``["mcp_joint", "pip", "fingertip"]``); a finger not named keeps none.
+        extended: suffixed names of the links to extend, without ``_long`` (``{"dip_2", "mcp_joint"}``).
+        description: a line for people.
+
+    Returns:
+        The checked :class:`Hand` (:func:`hand_from_parts`).
+
+    Raises:
+        HandError: an extended link the hand does not keep, links no LEAP part joins, or a failed check.
     """
     base = base_hand()
     joints: list[Joint] = []
@@ -32,7 +45,20 @@ def assemble(hand_id: str, chains: dict[str, list[str]], extended: set[str], des
 
 
 def finger_chain(finger: str, kinds: list[str], extended: set[str]) -> tuple[list[Joint], list[Link]]:
-    """Joints and links of one finger that keeps link ``kinds`` (proximal first) after the palm."""
+    """Joints and links of one finger that keeps link ``kinds`` (proximal first) after the palm.
+
+    Args:
+        finger: ``index``, ``thumb``, ``middle`` or ``ring``.
+        kinds: the link kinds it keeps, proximal first (empty: the finger is absent).
+        extended: suffixed names of the links to extend, without ``_long``.
+
+    Returns:
+        (joints, links) of the finger, proximal first; the joint after an extended link sits 1.5 cm
+        further along that link (origin xyz in m).
+
+    Raises:
+        HandError: two consecutive kinds that no LEAP part joins.
+    """
     base = base_hand()
     cfg = base.fingers[finger]
     originals = {base.joints[name]["parent"]: name for name in cfg.joints}

@@ -16,6 +16,18 @@ LONG = "_long"
 
 @dataclass(frozen=True)
 class Geom:
+    """One collision and visual primitive of a link kind, in the link's frame (MuJoCo's conventions).
+
+    Args:
+        type: ``"box"`` or ``"capsule"``.
+        size: a box's half-sizes (3, m); a capsule's radius first (m).
+        pos: a box's centre, m.
+        quat: a box's orientation, (w, x, y, z).
+        fromto: a capsule's two end points (6, m: x1 y1 z1 x2 y2 z2); None for a box.
+        distal: beyond the joint a 1.5 cm extension moves, so an extended link shifts it outwards.
+        tip: part of the soft fingertip (coloured as the tips are).
+    """
+
     type: str  # box | capsule
     size: tuple[float, ...]
     pos: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -25,6 +37,14 @@ class Geom:
     tip: bool = False
 
     def shifted(self, offset: np.ndarray) -> Geom:
+        """The same primitive moved by ``offset``.
+
+        Args:
+            offset: (3,) translation in the link's frame, m.
+
+        Returns:
+            A new :class:`Geom` with ``pos`` (and both ``fromto`` ends) moved.
+        """
         fromto = None if self.fromto is None else tuple(np.asarray(self.fromto) + np.tile(offset, 2))
         pos = tuple(np.asarray(self.pos) + offset)
         return Geom(self.type, self.size, pos, self.quat, fromto, self.distal, self.tip)
@@ -32,6 +52,22 @@ class Geom:
 
 @dataclass(frozen=True)
 class LinkKind:
+    """A link of LEAP v1 (``mcp_joint``, ``pip``, ``dip``, ``fingertip``, the thumb's and the palm's):
+    what every link of that kind in any variant is made of.
+
+    Args:
+        name: the kind, the link name without finger suffix (``dip`` for ``dip_2``).
+        mass: kg.
+        com: centre of mass in the link frame, m.
+        inertia_quat: orientation (w, x, y, z) of the principal axes of inertia.
+        inertia_diag: principal moments of inertia, kg m^2.
+        rgba: colour, each channel in [0, 1].
+        geoms: the link's primitives (:class:`Geom`).
+        extension_direction: unit vector in the link frame along which an extension lengthens the link
+            (None: the kind cannot be extended).
+        spacer: the primitive an extended link adds to bridge its 1.5 cm gap (None: none needed).
+    """
+
     name: str
     mass: float
     com: tuple[float, float, float]
@@ -45,6 +81,15 @@ class LinkKind:
 
 @dataclass(frozen=True)
 class FingerConfig:
+    """One finger of LEAP v1.
+
+    Args:
+        name: ``index``, ``thumb``, ``middle`` or ``ring``.
+        chain: which link sequences it can keep (a key of :attr:`BaseHand.chains`: ``main`` or ``thumb``).
+        suffix: what its link names end with (``""``, ``_2``, ``_3``).
+        joints: its motor ids in chain order from the palm (index: ``1 0 2 3``).
+    """
+
     name: str
     chain: str
     suffix: str
@@ -53,7 +98,29 @@ class FingerConfig:
 
 @dataclass(frozen=True)
 class BaseHand:
-    """The parsed base description; every variant is assembled from it."""
+    """The parsed base description (hand_configs/leap_v1.yaml); every variant is assembled from it.
+
+    Args:
+        base_link: the palm link's name (``palm_lower``).
+        joint_axis: every joint's rotation axis in its child link's frame.
+        joint_effort: the URDF's joint effort limit, N m.
+        joint_velocity: the URDF's joint velocity limit, rad/s.
+        kinds: link kind name -> :class:`LinkKind`.
+        fingers: finger name -> :class:`FingerConfig`, in GET's finger order (index, thumb, middle, ring).
+        joints: motor id -> the full hand's joint (``parent``, ``child`` link kinds, ``xyz`` in m, ``rpy``
+            in rad, ``lower`` and ``upper`` limits in rad).
+        chains: chain name -> the link-kind sequences a finger of that chain may keep, full first.
+        bridge_rpy: ``"parent/child"`` link-kind pair that the full hand never joins -> the joint's
+            origin rpy there, rad (GET-Zero's).
+        bridge_name: such a pair -> the name (motor id) of the joint bridging it, where not the usual one.
+        extension_length: how far an extended link moves the next joint, m (0.015).
+        extendable: the link kinds that can be extended.
+        extended_rgba: the colour of extended links.
+        tip_rgba: the colour of the soft fingertips.
+        grasp_pose: motor id -> the in-palm cube grasp angle, rad.
+        short_thumb_grasp_pose: motor id -> the thumb's grasp angle for the 3-joint thumb, rad.
+        side_joints: the motor ids of the side (abduction) joints.
+    """
 
     base_link: str
     joint_axis: tuple[float, float, float]
@@ -74,13 +141,35 @@ class BaseHand:
     side_joints: tuple[str, ...]
 
     def finger_of_joint(self, name: str) -> str:
+        """Which finger a motor belongs to.
+
+        Args:
+            name: a motor id, ``"0"``..``"15"``.
+
+        Returns:
+            ``index``, ``thumb``, ``middle`` or ``ring``.
+
+        Raises:
+            KeyError: not a LEAP motor id.
+        """
         for f, cfg in self.fingers.items():
             if name in cfg.joints:
                 return f
         raise KeyError(name)
 
     def kind_of_link(self, link_name: str) -> tuple[str, str | None, bool]:
-        """Split a link name into (kind, finger, extended): ``dip_2_long`` -> (dip, middle, True)."""
+        """Split a link name into what it is: ``dip_2_long`` -> ``("dip", "middle", True)``.
+
+        Args:
+            link_name: a LEAP v1 link name, optionally ending in ``_long``.
+
+        Returns:
+            (kind, finger, extended): the link kind, its finger (None for the palm), and whether the name
+            marks it extended.
+
+        Raises:
+            HandError: not a LEAP v1 link name.
+        """
         extended = link_name.endswith(LONG)
         stem = link_name[: -len(LONG)] if extended else link_name
         if stem == self.base_link:
@@ -107,6 +196,11 @@ def _geom(d: dict) -> Geom:
 
 @functools.cache
 def base_hand() -> BaseHand:
+    """The base description, read once per process from the package's hand_configs/leap_v1.yaml.
+
+    Returns:
+        The :class:`BaseHand` every variant is built from.
+    """
     raw = yaml.safe_load((HAND_CONFIGS / "leap_v1.yaml").read_text())
     kinds = {
         name: LinkKind(

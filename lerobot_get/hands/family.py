@@ -64,7 +64,11 @@ def _splits() -> dict[str, tuple[str, ...]]:
 
 
 def all_ids() -> list[str]:
-    """Every GET-Zero hand id, ``["001", ..., "633"]``, zero-padded."""
+    """Every GET-Zero hand id.
+
+    Returns:
+        ``["001", ..., "633"]``, zero-padded, in id order (user hands not included).
+    """
     return [f"{i:03d}" for i in range(1, LAST_ID + 1)]
 
 
@@ -92,7 +96,11 @@ def _split_set_rules() -> dict[str, dict[str, str]]:
 
 
 def split_set_names() -> list[str]:
-    """The names of the split sets in hand_configs/splits.yaml (e.g. ``paper``, ``cpu_scale``)."""
+    """The split sets :func:`split_set` knows.
+
+    Returns:
+        Their names, in hand_configs/splits.yaml's order (e.g. ``paper``, ``cpu_scale``).
+    """
     return list(_split_set_rules())
 
 

@@ -18,10 +18,14 @@ from lerobot_get.hands.spec import Hand
 
 @dataclass(frozen=True)
 class EmbodimentGraph:
-    """Matrices in the order of ``hand.joints``.
+    """A hand's embodiment graph, (n, n) matrices in the order of ``hand.joints`` (n = ``hand.dof``).
 
-    spd[i, j]: hop distance. parent_distance[i, j] = k > 0 iff joint i is an ancestor of joint j,
-    k hops apart along the chain; child_distance = parent_distance.T.
+    Args:
+        adjacency: bool, symmetric, False on the diagonal (:func:`adjacency`).
+        spd: int64 hop distance, 0 on the diagonal.
+        parent_distance: int64; ``[i, j] = k > 0`` iff joint i is an ancestor of joint j, k hops apart
+            along the chain, else 0.
+        child_distance: int64, ``parent_distance.T``.
     """
 
     adjacency: np.ndarray
@@ -79,12 +83,17 @@ def embodiment_graph(hand: Hand) -> EmbodimentGraph:
 
 
 def joint_features(hand: Hand) -> np.ndarray:
-    """(n, 6) fixed per-joint features: origin xyz (m) and rpy (rad) relative to the parent link, float64,
-    in the order of ``hand.joints``.
+    """The fixed per-joint features GET's tokens carry: each joint's origin relative to its parent link.
 
     The rpy is re-derived from the origin's rotation matrix (as GET-Zero's tokenizer does with
     trimesh), so two descriptions of the same frame, e.g. a spec and its exported URDF, give the
     same token even where the written angles differ (gimbal lock at pitch +-pi/2).
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        (n, 6) float64, n = ``hand.dof`` in the order of ``hand.joints``: origin xyz (m), then rpy (rad).
     """
     rows = []
     for j in hand.joints:

@@ -23,6 +23,19 @@ HAND_FRICTION = 1.0
 
 
 def build_spec(hand: Hand) -> mujoco.MjSpec:
+    """The hand as an editable MuJoCo model (the simulator and the renderer add their scene to it).
+
+    Palm fixed at z ``PALM_HEIGHT`` (0.5 m) facing up; one hinge per joint named by motor id (limits in
+    rad, armature ``ARMATURE``, friction loss ``JOINT_FRICTION``); one ``position`` actuator per joint,
+    also named by motor id (kp ``KP`` N m/rad, kv ``KV`` N m s/rad, |torque| <= ``TORQUE_LIMIT`` N m,
+    ctrl = joint target in rad); a 10 ms implicit-fast step; only fingertips touch the palm.
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        A fresh ``mujoco.MjSpec`` (compile with ``.compile()``).
+    """
     spec = mujoco.MjSpec()
     spec.modelname = f"leap_hand_{hand.id}"
     spec.compiler.degree = False
@@ -98,10 +111,24 @@ def _rpy_quat(rpy) -> np.ndarray:
 
 
 def mjcf_text(hand: Hand) -> str:
-    """The hand's MJCF (palm fixed at z 0.5 facing up, one position actuator per joint), as XML text."""
+    """The hand's MJCF file, as ``hand export --format mjcf`` writes it.
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        :func:`build_spec`'s model as MJCF XML text.
+    """
     return build_spec(hand).to_xml()
 
 
 def compile_model(hand: Hand) -> mujoco.MjModel:
-    """The hand's compiled MuJoCo model (no cube: the task adds it), from :func:`build_spec`."""
+    """The hand's compiled MuJoCo model (no cube: the task adds it).
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        :func:`build_spec`'s model, compiled.
+    """
     return build_spec(hand).compile()

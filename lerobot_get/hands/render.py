@@ -49,7 +49,15 @@ def render_hand(hand: Hand, q: np.ndarray | None = None, width: int = 640, heigh
 
 
 def save_png(image: np.ndarray, path: str | Path) -> Path:
-    """Write an (height, width, 3) uint8 RGB image as PNG, atomically, creating the folder; returns ``path``."""
+    """Write an image as a PNG file, atomically, creating its folder.
+
+    Args:
+        image: (height, width, 3) uint8 RGB (:func:`render_hand`'s).
+        path: the file to write.
+
+    Returns:
+        ``path``, as a Path.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()

@@ -27,7 +27,16 @@ stop; the twin (MuJoCo joint range) and the real hand (goal clamp) both use thes
 
 @dataclass(frozen=True)
 class Joint:
-    """A revolute joint. Its name is the Dynamixel motor id that drives it ("0".."15")."""
+    """A revolute joint. Its name is the Dynamixel motor id that drives it ("0".."15").
+
+    Args:
+        name: the motor id.
+        parent_link, child_link: the links it joins.
+        origin_xyz: the joint frame's position in the parent link's frame, m.
+        origin_rpy: the joint frame's roll, pitch, yaw in the parent link's frame, rad (URDF convention).
+        axis: unit rotation axis in the joint frame.
+        lower, upper: joint limits, rad, inside (-pi, pi).
+    """
 
     name: str
     parent_link: str
@@ -39,6 +48,12 @@ class Joint:
     upper: float
 
     def to_dict(self) -> dict:
+        """The joint as JSON-able data (``Hand.from_dict`` reads it back).
+
+        Returns:
+            ``name``, ``parent_link``, ``child_link``, ``origin_xyz`` (m), ``origin_rpy`` (rad), ``axis``,
+            ``lower`` and ``upper`` (rad); tuples as lists.
+        """
         return {
             "name": self.name,
             "parent_link": self.parent_link,
@@ -53,7 +68,13 @@ class Joint:
 
 @dataclass(frozen=True)
 class Link:
-    """A rigid link; ``kind`` picks its geometry and inertia from the base description."""
+    """A rigid link; ``kind`` picks its geometry and inertia from the base description.
+
+    Args:
+        name: the link's name (``dip_2``, ``fingertip_long``).
+        kind: its :class:`~lerobot_get.hands.base.LinkKind` name (``dip``, ``fingertip``).
+        extended: printed 1.5 cm longer (its name ends in ``_long``).
+    """
 
     name: str
     kind: str
@@ -62,7 +83,20 @@ class Link:
 
 @dataclass(frozen=True)
 class Hand:
-    """One hand variant: joints ordered by motor id, the links they connect, the original DFS order."""
+    """One hand variant: joints ordered by motor id, the links they connect, the original DFS order.
+
+    Built and checked by :func:`hand_from_parts` (or :meth:`from_dict`); per-joint arrays it gives
+    (``lower``, ``upper``, ``grasp_pose``, ``flexion_mask``) are (dof,) in ``joints`` order.
+
+    Args:
+        id: a zero-padded GET-Zero id (``"139"``) or a user hand's name.
+        joints: the joints, sorted by motor id.
+        links: the links, the base link first.
+        dfs_order: joint names in GET-Zero's depth-first order (finger by finger: index, thumb, middle,
+            ring, each from the palm out); the ET+DFS baseline's token order.
+        base_link: the palm link.
+        description: a line for people (which fingers, which links extended).
+    """
 
     id: str
     joints: tuple[Joint, ...]
@@ -77,26 +111,68 @@ class Hand:
 
     @property
     def joint_names(self) -> list[str]:
+        """The motor ids of the joints, in ``joints`` order (sorted by motor id)."""
         return [j.name for j in self.joints]
 
     @property
     def dof(self) -> int:
+        """How many joints (motors) the hand has, 1-16."""
         return len(self.joints)
 
     def joint(self, name: str) -> Joint:
+        """The joint driven by motor ``name``.
+
+        Args:
+            name: a motor id the hand has.
+
+        Returns:
+            The :class:`Joint`.
+
+        Raises:
+            KeyError: the hand has no such joint.
+        """
         return self.joints[self._index[name]]
 
     def index(self, name: str) -> int:
+        """Where joint ``name`` sits in ``joints`` (the column of per-joint arrays).
+
+        Args:
+            name: a motor id the hand has.
+
+        Returns:
+            Its index, 0 to dof - 1.
+
+        Raises:
+            KeyError: the hand has no such joint.
+        """
         return self._index[name]
 
     def link(self, name: str) -> Link:
+        """The link called ``name``.
+
+        Args:
+            name: a link name of this hand.
+
+        Returns:
+            The :class:`Link`.
+
+        Raises:
+            KeyError: the hand has no such link.
+        """
         for link in self.links:
             if link.name == name:
                 return link
         raise KeyError(name)
 
     def parent_joint(self, name: str) -> str | None:
-        """The joint whose child link carries joint ``name`` (None for joints on the palm)."""
+        """The joint one step nearer the palm along joint ``name``'s finger.
+
+        Args:
+            name: a motor id the hand has.
+
+        Returns:
+            The motor id of the joint whose child link carries joint ``name``, or None for a joint on the palm.
+        """
         parent_link = self.joint(name).parent_link
         for j in self.joints:
             if j.child_link == parent_link:
@@ -105,27 +181,33 @@ class Hand:
 
     @property
     def extended_links(self) -> list[str]:
+        """The names of the links printed 1.5 cm longer, sorted (``["dip_long", "fingertip_2_long"]``)."""
         return sorted(link.name for link in self.links if link.extended)
 
     @property
     def fingers(self) -> dict[str, int]:
-        """Joint count per finger (index, thumb, middle, ring)."""
+        """Joint count per finger: ``{"index": 0-4, "thumb": 3-4, "middle": 0-4, "ring": 0-4}`` for the family."""
         base = base_hand()
         return {f: sum(n in self._index for n in cfg.joints) for f, cfg in base.fingers.items()}
 
     @property
     def lower(self) -> np.ndarray:
+        """(dof,) lower joint limits, rad, in ``joints`` order."""
         return np.array([j.lower for j in self.joints])
 
     @property
     def upper(self) -> np.ndarray:
+        """(dof,) upper joint limits, rad, in ``joints`` order."""
         return np.array([j.upper for j in self.joints])
 
     @property
     def grasp_pose(self) -> np.ndarray:
-        """The canonical in-palm cube grasp for the joints present, clipped to their limits (rad, (dof,)).
+        """The canonical in-palm cube grasp for the joints present, clipped to their limits.
 
         A 3-joint thumb (motor 14 removed, motor 15 at its place) has its own thumb pose, as in GET-Zero.
+
+        Returns:
+            (dof,) joint angles, rad, in ``joints`` order.
         """
         base = base_hand()
         pose = base.grasp_pose | (base.short_thumb_grasp_pose if self.has_short_thumb else {})
@@ -133,17 +215,22 @@ class Hand:
 
     @property
     def has_short_thumb(self) -> bool:
-        """The 3-joint thumb: thumb_dip removed, motor 15 drives the tip from thumb_pip."""
+        """True for the 3-joint thumb: thumb_dip removed, motor 15 drives the tip from thumb_pip."""
         return "15" in self._index and "14" not in self._index
 
     @property
     def flexion_mask(self) -> np.ndarray:
-        """1 for joints that curl a finger towards the palm, 0 for side (abduction) joints."""
+        """(dof,) float: 1 for joints that curl a finger towards the palm, 0 for side (abduction) joints."""
         side = base_hand().side_joints
         return np.array([0.0 if j.name in side else 1.0 for j in self.joints])
 
     def to_dict(self) -> dict:
-        """A plain, JSON-able description from which :meth:`from_dict` rebuilds the same hand."""
+        """A plain, JSON-able description from which :meth:`from_dict` rebuilds the same hand.
+
+        Returns:
+            ``id``, ``description``, ``base_link``, ``joints`` (each :meth:`Joint.to_dict`), ``links``
+            (``name``, ``kind``, ``extended``) and ``dfs_order``.
+        """
         return {
             "id": self.id,
             "description": self.description,
@@ -155,6 +242,19 @@ class Hand:
 
     @classmethod
     def from_dict(cls, data: dict, hand_id: str | None = None) -> Hand:
+        """Rebuild a hand from :meth:`to_dict`'s data (a dataset's ``meta/embodiments.json``, a user hand's
+        ``hand.json``), checked as every hand is (:func:`hand_from_parts`).
+
+        Args:
+            data: the description; a joint without ``axis`` takes the base hand's.
+            hand_id: the id to give it (default: ``data["id"]``).
+
+        Returns:
+            The :class:`Hand`.
+
+        Raises:
+            HandError: a field is missing or malformed, or the parts do not make a LEAP-derived hand.
+        """
         try:
             joints = [
                 Joint(
@@ -191,7 +291,27 @@ larger link (a 1 km typo) makes MuJoCo's steps unstable, so it is refused with t
 
 
 def hand_from_parts(hand_id: str, joints: list[Joint], links: list[Link], description: str = "") -> Hand:
-    """Check a set of joints and links is a LEAP-derived hand (a tree on the palm, motor-id joints) and build it."""
+    """Check a set of joints and links is a LEAP-derived hand (a tree on the palm, motor-id joints) and build it.
+
+    The checks: unique joint and link names; links named as LEAP v1's (kind and ``_long`` agreeing with
+    ``kind`` and ``extended``, only extendable kinds extended); joints named by motor id, each moving a
+    link of its own finger; finite limits strictly inside (-pi, pi) with lower < upper; finite origins
+    at most ``MAX_JOINT_OFFSET_M`` from the parent frame; non-zero axes; one tree from the palm reaching
+    every link, each finger a chain.
+
+    Args:
+        hand_id: the hand's id or name.
+        joints: its joints, any order.
+        links: its links, the base link among them.
+        description: a line for people.
+
+    Returns:
+        The :class:`Hand`: joints sorted by motor id with unit axes, links with the base first, and the
+        DFS order (finger by finger: index, thumb, middle, ring, each from the palm out).
+
+    Raises:
+        HandError: the first check that fails, in one line naming the joint or link.
+    """
     base = base_hand()
     if not joints:
         raise HandError(f"hand {hand_id!r} has no joint at all")
@@ -288,7 +408,15 @@ def _unique(names: list[str], what: str) -> None:
 
 
 def link_geoms(link: Link) -> list[Geom]:
-    """The link's primitives in its own frame, distal ones moved out and a spacer added if extended."""
+    """The link's primitives in its own frame, distal ones moved out and a spacer added if extended.
+
+    Args:
+        link: a link of some hand.
+
+    Returns:
+        Its kind's :class:`~lerobot_get.hands.base.Geom` list; if extended, the distal ones moved 1.5 cm
+        along the kind's extension direction, plus the kind's spacer (where it has one).
+    """
     kind = base_hand().kinds[link.kind]
     if not link.extended:
         return list(kind.geoms)

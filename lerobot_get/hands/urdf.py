@@ -46,6 +46,16 @@ def _geometries(geom: Geom) -> list[tuple[np.ndarray, yourdfpy.Geometry]]:
 
 
 def link_rgba(link: Link, geom: Geom) -> tuple[float, ...]:
+    """The colour one primitive of a link is drawn in (URDF material, MJCF geom).
+
+    Args:
+        link: the link.
+        geom: one of its primitives (:func:`~lerobot_get.hands.spec.link_geoms`).
+
+    Returns:
+        (r, g, b, a) in [0, 1]: the soft-tip colour for tip primitives, else the extended-link colour
+        for an extended link, else its kind's colour.
+    """
     base = base_hand()
     if geom.tip:
         return base.tip_rgba
@@ -82,7 +92,15 @@ def _joint(joint: Joint) -> yourdfpy.Joint:
 
 
 def to_urdf(hand: Hand) -> yourdfpy.URDF:
-    """The hand as a yourdfpy model, for writing (no scene graph: that is what made writing slow)."""
+    """The hand as a yourdfpy model, for writing (no scene graph: that is what made writing slow).
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        A ``yourdfpy.URDF``: links with primitive visuals and collisions (a capsule as a cylinder and
+        two spheres) and explicit inertials, revolute joints named by motor id in DFS order.
+    """
     robot = yourdfpy.Robot(
         name=f"leap_hand_{hand.id}",
         links=[_link(link) for link in hand.links],
@@ -92,7 +110,14 @@ def to_urdf(hand: Hand) -> yourdfpy.URDF:
 
 
 def urdf_text(hand: Hand) -> str:
-    """The hand's URDF (primitive geometry only, joints named by motor id), as XML text."""
+    """The hand's URDF file, as ``hand export --format urdf`` writes it.
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        :func:`to_urdf`'s model as URDF XML text (primitive geometry only, joints named by motor id).
+    """
     text = to_urdf(hand).write_xml_string()
     return text.decode() if isinstance(text, bytes) else text
 

@@ -29,12 +29,20 @@ SPEC_FILE = "hand.json"
 
 
 def hands_dir() -> Path:
-    """Where user hands live: ``$LEROBOT_GET_HOME/hands`` (default ``~/.cache/lerobot_get/hands``)."""
+    """Where user hands live.
+
+    Returns:
+        ``$LEROBOT_GET_HOME/hands`` (default ``~/.cache/lerobot_get/hands``), not created here.
+    """
     return user_home() / "hands"
 
 
 def user_hand_names() -> list[str]:
-    """The names of the user hands added on this machine (folders with a ``hand.json``), sorted."""
+    """The user hands added on this machine.
+
+    Returns:
+        The names of the folders under :func:`hands_dir` that hold a ``hand.json``, sorted (none: empty).
+    """
     root = hands_dir()
     return sorted(p.name for p in root.iterdir() if (p / SPEC_FILE).is_file()) if root.is_dir() else []
 
