@@ -42,6 +42,18 @@ SETTINGS_FILE = "collection.json"
 
 @dataclass(frozen=True)
 class CollectConfig:
+    """How a demo collection runs (``demos collect``'s flags); bad values are one DemoError naming the flags.
+
+    Args:
+        hours: of demonstrations per hand at 20 Hz, counted in full-length episodes (GET-Zero: ~7 h).
+        num_envs: episodes simulated together per hand: one round, one part written.
+        seed: the collection's seed; each hand's round seed derives from it.
+        physics: the simulator's physics, ``"fast"`` (as the experts trained) or ``"strict"``.
+        episode_steps: control steps per episode (400 = 20 s; a drop ends an episode early).
+        threads: MuJoCo threads.
+        action_noise: DART's std of the Gaussian noise on the executed action, in [0, 1] (0: none).
+    """
+
     hours: float = 7.0        # of demonstrations per hand at 20 Hz (GET-Zero: ~7 h); full-length episodes
     num_envs: int = 100       # episodes simulated together (one part)
     seed: int = 0
@@ -60,17 +72,37 @@ class CollectConfig:
                             f"action noise {self.action_noise}")
 
     def episodes(self) -> int:
+        """Episodes per hand: ``ceil(hours · 3600 · 20 / episode_steps)``, at least 1."""
         return max(1, math.ceil(self.hours * 3600 * FPS / self.episode_steps))
 
     def rounds(self) -> int:
+        """Rounds per hand: ``ceil(episodes() / num_envs)``."""
         return math.ceil(self.episodes() / self.num_envs)
 
 
 def parts_dir(out: Path) -> Path:
+    """Where a collection into ``out`` keeps its finished parts while it runs.
+
+    Args:
+        out: the collection's output dataset folder.
+
+    Returns:
+        ``out`` with ``.parts`` appended to its name, beside it.
+    """
     return out.with_name(out.name + ".parts")
 
 
 def part_dir(out: Path, hand: Hand, round_index: int) -> Path:
+    """The small LeRobot dataset of one hand's round of a collection.
+
+    Args:
+        out: the collection's output dataset folder.
+        hand: the hand.
+        round_index: the round, from 0.
+
+    Returns:
+        ``<out>.parts/<hand id>/round-NNNN``.
+    """
     return parts_dir(out) / hand.id / f"round-{round_index:04d}"
 
 
@@ -153,7 +185,15 @@ def write_part(root: Path, repo_id: str, hands: list[Hand], episodes: list[dict]
     """One finalised LeRobot dataset of ``episodes`` (schema arrays), recorded on ``hands`` (one per
     episode); its embodiments file, written last, marks it complete. Each episode goes to LeRobot whole
     (``save_episode(episode_data=...)``), the same rows ``add_frame`` per frame would give, without
-    validating every frame one by one (the arrays come from :func:`~lerobot_get.datasets.schema.empty_frames`)."""
+    validating every frame one by one (the arrays come from :func:`~lerobot_get.datasets.schema.empty_frames`).
+
+    Args:
+        root: the part's folder; a half-written one left there is replaced.
+        repo_id: the part's LeRobot repo id.
+        hands: the hand of each episode.
+        episodes: each episode as schema arrays, feature key -> (frames, width), as
+            :func:`rollout_round` returns them.
+    """
     from lerobot.datasets import LeRobotDataset
 
     if root.exists():

@@ -36,7 +36,13 @@ FORMAT = 1
 @dataclass
 class DemoEmbodiments:
     """The hands of a demo dataset (``meta/embodiments.json``): each hand's description and URDF, and the
-    hand of every episode."""
+    hand of every episode.
+
+    Args:
+        hands: hand id -> :class:`Hand`, in first-episode order.
+        urdf: hand id -> its URDF text (as :func:`~lerobot_get.hands.urdf.urdf_text` wrote it).
+        episodes: the hand id of each episode, by ``episode_index``.
+    """
 
     hands: dict[str, Hand]  # hand id -> hand, in first-episode order
     urdf: dict[str, str]    # hand id -> URDF text
@@ -44,20 +50,52 @@ class DemoEmbodiments:
 
     @classmethod
     def of_episodes(cls, hands: list[Hand]) -> DemoEmbodiments:
-        """From the hand of each episode, in episode order."""
+        """The embodiments of a dataset whose episodes were recorded on these hands.
+
+        Args:
+            hands: the hand of each episode, in episode order (a hand repeats for each of its episodes).
+
+        Returns:
+            The :class:`DemoEmbodiments`, each distinct hand once with its URDF.
+
+        Raises:
+            DemoError: two of the hands share a hand code.
+        """
         by_id = {h.id: h for h in hands}
         _unique_codes(by_id, "the hands collected")
         return cls(by_id, {i: urdf_text(h) for i, h in by_id.items()}, [h.id for h in hands])
 
     def hand(self, episode_index: int) -> Hand:
-        """The :class:`Hand` that episode ``episode_index`` was recorded on."""
+        """The hand one episode was recorded on.
+
+        Args:
+            episode_index: the episode's LeRobot ``episode_index``.
+
+        Returns:
+            Its :class:`Hand`.
+
+        Raises:
+            IndexError: no such episode.
+        """
         return self.hands[self.episodes[episode_index]]
 
     def codes(self) -> dict[int, str]:
-        """hand code (``observation.hand_index``) -> hand id."""
+        """How the frames' ``observation.hand_index`` maps back to hands.
+
+        Returns:
+            hand code -> hand id, one entry per hand of the dataset.
+
+        Raises:
+            DemoError: two hands share a code.
+        """
         return _unique_codes(self.hands, "this dataset")
 
     def to_json(self) -> dict:
+        """The content of ``meta/embodiments.json`` (the module docstring shows its layout).
+
+        Returns:
+            ``format``, ``hands`` (id -> ``code``, ``spec`` = ``Hand.to_dict()``, ``urdf``) and ``episodes``.
+        """
         return {"format": FORMAT,
                 "hands": {i: {"code": hand_code(i), "spec": h.to_dict(), "urdf": self.urdf[i]}
                           for i, h in self.hands.items()},
@@ -81,8 +119,18 @@ def _unique_codes(hands, where: str) -> dict[int, str]:
 
 
 def write_embodiments(root: str | Path, embodiments: DemoEmbodiments) -> Path:
-    """Write ``root/meta/embodiments.json`` atomically; returns its path."""
-    return write_atomic(Path(root) / EMBODIMENTS_FILE, json.dumps(embodiments.to_json(), indent=1))
+    """Write a dataset's ``meta/embodiments.json`` atomically.
+
+    Args:
+        root: the dataset's folder (its ``meta/`` must exist).
+        embodiments: the hands and the hand of every episode.
+
+    Returns:
+        The path written, ``root/meta/embodiments.json``.
+    """
+    path = Path(root) / EMBODIMENTS_FILE
+    write_atomic(path, json.dumps(embodiments.to_json(), indent=1))
+    return path
 
 
 def read_embodiments(root: str | Path) -> DemoEmbodiments:
@@ -128,7 +176,17 @@ def read_embodiments(root: str | Path) -> DemoEmbodiments:
 
 
 def read_info(root: Path) -> dict:
-    """A dataset's ``meta/info.json`` as a dict, or a DemoError naming the file and what is wrong."""
+    """A LeRobot dataset's ``meta/info.json``.
+
+    Args:
+        root: the dataset's folder.
+
+    Returns:
+        The file's JSON object (``fps``, ``features``, ``total_episodes``, ...).
+
+    Raises:
+        DemoError: the file is missing, not JSON, or not a JSON object (one line naming it).
+    """
     path = root / "meta" / "info.json"
     if not path.exists():
         raise DemoError(f"{path} is missing: {root} is not a LeRobot dataset")
@@ -142,7 +200,17 @@ def read_info(root: Path) -> dict:
 
 
 def dataset_fps(root: str | Path) -> int:
-    """The frame rate ``meta/info.json`` says the dataset was recorded at (frames per second)."""
+    """The frame rate a dataset says it was recorded at.
+
+    Args:
+        root: the dataset's folder.
+
+    Returns:
+        ``meta/info.json``'s ``fps``, frames per second (20 for the demos).
+
+    Raises:
+        DemoError: the file is unreadable, or ``fps`` is not a whole number >= 1.
+    """
     root = Path(root)
     fps = read_info(root).get("fps")
     if isinstance(fps, bool) or not isinstance(fps, int) or fps < 1:
@@ -174,7 +242,18 @@ def _task_indices(root: Path) -> np.ndarray:
 def check_dataset(root: str | Path) -> tuple[DemoEmbodiments, list[int]]:
     """Check a demo dataset without loading it: schema, embodiments, every parquet file readable,
     each episode's frames recorded on the hand the metadata names and on a task meta/tasks.parquet
-    lists. Returns the embodiments and the length of each episode."""
+    lists.
+
+    Args:
+        root: the dataset's folder.
+
+    Returns:
+        (embodiments, lengths): its :class:`DemoEmbodiments`, and the length of each episode in frames,
+        by ``episode_index``.
+
+    Raises:
+        DemoError: the first problem found, in one line naming the file.
+    """
     root = Path(root)
     info = read_info(root)
     problems = schema_problems(info.get("features", {}))
@@ -212,19 +291,44 @@ def check_dataset(root: str | Path) -> tuple[DemoEmbodiments, list[int]]:
 
 
 def summarize(embodiments: DemoEmbodiments, lengths: list[int]) -> dict:
-    """``{"hands": [...], "episodes": [{"episode_index", "hand", "length"}, ...]}``."""
+    """A checked dataset's hands and episodes as plain data (``demos info --json``).
+
+    Args:
+        embodiments: the dataset's hands.
+        lengths: each episode's length in frames, by ``episode_index``.
+
+    Returns:
+        ``{"hands": [hand ids], "episodes": [{"episode_index", "hand", "length"}, ...]}``.
+    """
     return {"hands": list(embodiments.hands),
             "episodes": [{"episode_index": i, "hand": h, "length": int(n)}
                          for i, (h, n) in enumerate(zip(embodiments.episodes, lengths, strict=True))]}
 
 
 def demo_info(root: str | Path) -> dict:
-    """:func:`summarize` of a checked dataset, with the ``fps`` its ``meta/info.json`` states."""
+    """What ``demos info`` shows: a dataset checked by :func:`check_dataset` and summed up.
+
+    Args:
+        root: the dataset's folder.
+
+    Returns:
+        :func:`summarize`'s dict with ``fps`` (frames per second) added.
+
+    Raises:
+        DemoError: the dataset fails a check.
+    """
     return summarize(*check_dataset(root)) | {"fps": dataset_fps(root)}
 
 
 def lengths_by_hand(info: dict) -> dict[str, list[int]]:
-    """Episode lengths of each hand, from :func:`summarize`'s output."""
+    """Episode lengths grouped by hand.
+
+    Args:
+        info: :func:`summarize`'s (or :func:`demo_info`'s) output.
+
+    Returns:
+        hand id -> the lengths (frames) of its episodes, in episode order.
+    """
     by_hand: dict[str, list[int]] = {}
     for e in info["episodes"]:
         by_hand.setdefault(e["hand"], []).append(e["length"])

@@ -25,7 +25,15 @@ HISTORY_KEYS = ("observation.state", "observation.pd_target", "observation.phase
 
 
 def column_array(table, key: str) -> np.ndarray:
-    """(frames, width) float32 of a fixed-width list column, or (frames,) of a scalar one, in bulk."""
+    """One column of an Arrow table as a numpy array, in bulk (no per-row Python).
+
+    Args:
+        table: a ``pyarrow.Table`` (a LeRobot dataset's ``hf_dataset.data``).
+        key: the column, a fixed-width list feature (``observation.state``) or a scalar (``index``).
+
+    Returns:
+        (frames, width) for a list column, (frames,) for a scalar one, in the column's dtype.
+    """
     column = table.column(key).combine_chunks()
     if pa.types.is_list(column.type) or pa.types.is_fixed_size_list(column.type):
         return column.flatten().to_numpy(zero_copy_only=False).reshape(len(column), -1)
@@ -51,7 +59,17 @@ class HistoryWindows:
 
     @classmethod
     def from_dataset(cls, dataset) -> HistoryWindows:
-        """From a ``LeRobotDataset`` (its loaded Arrow table and episode bounds)."""
+        """Read a whole dataset into memory, once.
+
+        Args:
+            dataset: a ``LeRobotDataset`` of the demo schema (its loaded Arrow table and episode bounds).
+
+        Returns:
+            Its :class:`HistoryWindows`: every schema feature as a float32 (frames, width) tensor.
+
+        Raises:
+            DemoError: a feature of the demo schema is missing.
+        """
         table = dataset.hf_dataset.data
         missing = [k for k in FEATURES if k not in table.column_names]
         if missing:
@@ -69,6 +87,15 @@ class HistoryWindows:
 
     @classmethod
     def from_root(cls, root: str | Path, repo_id: str | None = None) -> HistoryWindows:
+        """Read a demo dataset from its folder through LeRobot's ``LeRobotDataset``.
+
+        Args:
+            root: the dataset's folder.
+            repo_id: its repo id (default ``local/<folder name>``).
+
+        Returns:
+            :meth:`from_dataset` of it.
+        """
         from lerobot.datasets import LeRobotDataset
 
         root = Path(root)
@@ -79,10 +106,24 @@ class HistoryWindows:
 
     @property
     def nbytes(self) -> int:
+        """Bytes the feature tensors take in memory (the index tables not counted)."""
         return sum(t.numel() * t.element_size() for t in self.columns.values())
 
     def rows(self, index: torch.Tensor, history: int) -> torch.Tensor:
-        """(B, H) table rows of the windows ending at absolute frame indices ``index`` (B,)."""
+        """Which rows make up the history windows ending at some frames.
+
+        Args:
+            index: (B,) absolute frame indices (LeRobot's ``index``), any integer dtype or shape
+                (flattened).
+            history: H, the window length in frames.
+
+        Returns:
+            (B, H) long row numbers, oldest first: frames ``index + 1 - H .. index``, clamped to the
+            frame's episode (its first frame repeats at the start).
+
+        Raises:
+            DemoError: an index that is not a frame of this dataset.
+        """
         index = index.reshape(-1).long().cpu()
         if index.numel() and (int(index.max()) >= len(self.row_of) or bool((self.row_of[index] < 0).any())):
             raise DemoError(f"frame index {int(index.max())} is not in the dataset "
@@ -93,19 +134,46 @@ class HistoryWindows:
         return self.row_of[torch.maximum(torch.minimum(wanted, end[:, None] - 1), start[:, None])]
 
     def windows(self, index: torch.Tensor, history: int, keys=HISTORY_KEYS) -> dict[str, torch.Tensor]:
-        """(B, H, width) history of ``keys`` for the frames at absolute indices ``index`` (B,)."""
+        """History windows of some features.
+
+        Args:
+            index: (B,) absolute frame indices.
+            history: H, the window length in frames.
+            keys: the features to gather (default the ones a policy reads with history).
+
+        Returns:
+            key -> (B, H, width) float32, oldest frame first.
+        """
         rows = self.rows(index, history)
         return {k: self.columns[k][rows] for k in keys}
 
     def batch(self, index: torch.Tensor, history: int) -> dict[str, torch.Tensor]:
         """A training batch as LeRobot's loader with ``observation_delta_indices`` gives it: windows
-        for the history keys, single frames for the rest."""
+        for the history keys, single frames for the rest.
+
+        Args:
+            index: (B,) absolute frame indices.
+            history: H, the window length in frames.
+
+        Returns:
+            ``HISTORY_KEYS`` -> (B, H, width) float32; the other schema features (joint mask, action)
+            -> (B, width) float32 at the frame itself; ``index`` -> (B,) long.
+        """
         index = index.reshape(-1).long()
         rows = self.rows(index, history)  # (B, H); a window ends at its own frame
         return ({k: v[rows[:, -1]] for k, v in self.columns.items() if k not in HISTORY_KEYS}
                 | {k: self.columns[k][rows] for k in HISTORY_KEYS} | {"index": index})
 
     def sample(self, batch_size: int, history: int, generator: torch.Generator) -> dict[str, torch.Tensor]:
-        """A batch of frames drawn uniformly with replacement (the experiments' sampler)."""
+        """A batch of frames drawn uniformly with replacement (the experiments' sampler).
+
+        Args:
+            batch_size: B, frames to draw.
+            history: H, the window length in frames.
+            generator: the torch generator to draw with (seeded by the caller).
+
+        Returns:
+            :meth:`batch` of the drawn frames.
+        """
         pick = torch.randint(len(self.index), (batch_size,), generator=generator)
         return self.batch(self.index[pick], history)

@@ -49,6 +49,12 @@ from lerobot_get.paths import hub_snapshot
 def robot_dataset_root(spec: str) -> Path:
     """A recorded dataset's folder: ``spec`` as a path on disk, else a Hub dataset repo id in the local cache.
 
+    Args:
+        spec: a folder, or ``owner/name``.
+
+    Returns:
+        The folder (on disk, or the cached snapshot).
+
     Raises:
         DemoError: neither a folder nor a cached Hub dataset (``hf download REPO --repo-type dataset`` fetches one).
     """
@@ -167,6 +173,13 @@ def import_robot_dataset(source: str, hand: Hand, out: str | Path, repo_id: str 
 
 
 def camera_features(root: Path) -> list[str]:
-    """The recording's camera features (dtype video or image), in its ``meta/info.json`` order."""
+    """The camera streams of a recording, which the demo schema does not carry.
+
+    Args:
+        root: the recorded LeRobot dataset's folder.
+
+    Returns:
+        Its features of dtype ``video`` or ``image``, in its ``meta/info.json`` order.
+    """
     features = json.loads((root / "meta" / "info.json").read_text()).get("features", {})
     return [k for k, f in features.items() if f.get("dtype") in ("video", "image")]

@@ -27,8 +27,22 @@ CITATION = """@article{patel2024getzero,
 
 
 def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = None) -> dict:
-    """One dataset at ``out`` holding every episode of ``roots`` in order, with their hands. Returns
-    :func:`summarize` of the (checked) result."""
+    """One dataset at ``out`` holding every episode of ``roots`` in order, with their hands (LeRobot's
+    ``aggregate_datasets``, then ``meta/embodiments.json`` and the dataset card).
+
+    Args:
+        roots: the demo datasets' folders, each checked first (:func:`check_dataset`).
+        out: the merged dataset's folder; must not exist, nor lie inside an input.
+        repo_id: its repo id (default ``local/<out name>``).
+
+    Returns:
+        :func:`summarize` of the merged dataset, checked again after writing.
+
+    Raises:
+        DemoError: no input; an input given twice or a copy of another (same ``folder_sha256``); ``out``
+            exists or is inside an input; frame rates differ; a hand described differently in two
+            inputs, or two hands sharing a code; an input fails its check.
+    """
     from lerobot.datasets.aggregate import aggregate_datasets
 
     roots, out = [Path(r) for r in roots], Path(out)
@@ -68,7 +82,16 @@ def merge_demos(roots: list[str | Path], out: str | Path, repo_id: str | None = 
 
 
 def card_description(embodiments: DemoEmbodiments, lengths: list[int]) -> str:
-    """What the dataset card says about the hands, task, rate and features."""
+    """What the dataset card says about the hands, task, rate and features.
+
+    Args:
+        embodiments: the dataset's hands.
+        lengths: each episode's length in frames.
+
+    Returns:
+        Markdown: the task, a table of hands (joints, episodes, hours at 20 Hz), the features and the
+        action convention.
+    """
     counts = lengths_by_hand(summarize(embodiments, lengths))
     rows = "\n".join(f"| {h} | {embodiments.hands[h].dof} | {len(n)} | {sum(n) / FPS / 3600:.2f} |"
                      for h, n in counts.items())
@@ -98,7 +121,17 @@ Actions are delta targets: target = clip(target + action / 24, joint limits)."""
 
 
 def write_card(root: str | Path, embodiments: DemoEmbodiments, lengths: list[int], repo_id: str | None = None) -> Path:
-    """The dataset card LeRobot's ``push_to_hub`` publishes, also written to ``root/README.md``."""
+    """The dataset card LeRobot's ``push_to_hub`` publishes, also written to ``root/README.md``.
+
+    Args:
+        root: the dataset's folder.
+        embodiments: its hands.
+        lengths: each episode's length in frames.
+        repo_id: the repo id the card names (default ``local/<folder name>``).
+
+    Returns:
+        The path written, ``root/README.md``.
+    """
     from lerobot.datasets.dataset_metadata import LeRobotDatasetMetadata
     from lerobot.datasets.utils import create_lerobot_dataset_card
 
@@ -115,12 +148,30 @@ CARD_TAGS = ["lerobot_get", "get-zero", "leap_hand", "dexterous-manipulation", "
 
 
 def card_kwargs(embodiments: DemoEmbodiments, lengths: list[int]) -> dict:
+    """The card fields LeRobot's ``create_lerobot_dataset_card`` and ``push_to_hub`` take.
+
+    Args:
+        embodiments: the dataset's hands.
+        lengths: each episode's length in frames.
+
+    Returns:
+        ``dataset_description`` (:func:`card_description`), ``paper``, ``citation_bibtex``, ``license``.
+    """
     return {"dataset_description": card_description(embodiments, lengths), "paper": PAPER, "citation_bibtex": CITATION,
             "license": "apache-2.0"}
 
 
 def push_demos(root: str | Path, repo_id: str, private: bool = False) -> None:
-    """Upload a checked demo dataset (``meta/embodiments.json`` included) with its card."""
+    """Upload a checked demo dataset (``meta/embodiments.json`` included) with its card.
+
+    Args:
+        root: the dataset's folder.
+        repo_id: the Hub dataset repo, ``owner/name``.
+        private: create the repo private.
+
+    Raises:
+        DemoError: the dataset fails :func:`check_dataset` (nothing is uploaded).
+    """
     from lerobot.datasets import LeRobotDataset
 
     embodiments, lengths = check_dataset(root)
