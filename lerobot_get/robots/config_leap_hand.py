@@ -18,6 +18,17 @@ from lerobot_get.robots.twin_camera import TWIN_CAMERA
 @RobotConfig.register_subclass("leap_hand")
 @dataclass(kw_only=True)
 class LeapHandConfig(RobotConfig):
+    """``--robot.*`` of ``--robot.type=leap_hand``; each field's comment gives its unit (draccus shows them
+    in ``--help``). Every motor setting is checked against the XC330-M288-T's datasheet ranges here,
+    before any packet is sent.
+
+    Raises:
+        ValueError: an unknown backend, no port for the real hand, a motor setting out of range,
+            ``over_current_ma`` above ``current_limit_ma``, ``read_current`` on the twin, a
+            ``max_relative_target`` outside (0, pi] rad or a ``control_rate_hz`` <= 0.
+        RobotError: a camera without a type, frame size or rate, or a ``leap_twin`` camera on the real hand.
+    """
+
     hand: str = "001"                        # a GET-Zero id or a user hand: decides which motors must exist
     backend: str = "real"                    # "real" (Dynamixel bus) or "sim" (the MuJoCo twin, no hardware)
     port: str = ""                           # serial port of the real hand, e.g. /dev/ttyUSB0

@@ -12,6 +12,12 @@ from lerobot_get.robots.motors import LEAP_BAUDRATE
 @TeleoperatorConfig.register_subclass("leap_hand_leader")
 @dataclass(kw_only=True)
 class LeapHandLeaderConfig(TeleoperatorConfig):
+    """``--teleop.*`` of ``--teleop.type=leap_hand_leader``; each field's comment says what it is.
+
+    Raises:
+        ValueError: no ``port``.
+    """
+
     port: str                      # serial port of the leader hand, e.g. /dev/ttyUSB1
     hand: str = "001"              # the variant the leader is built as: which motor ids must answer
     follower_hand: str = ""        # the follower's variant (--robot.hand): which joints to give; "" = the leader's

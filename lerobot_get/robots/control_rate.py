@@ -33,17 +33,25 @@ class ControlRateGuard:
         self.reset()
 
     def reset(self) -> None:
+        """Forget the frames counted so far (a new loop: nothing is refused before a full window)."""
         self._last: float | None = None
         self._intervals: deque[float] = deque(maxlen=WINDOW)
 
     def measured_hz(self) -> float | None:
-        """The loop's rate (Hz) from the median interval of the window, or None before a full window."""
+        """The loop's rate from the median interval between the last ``WINDOW`` frames.
+
+        Returns:
+            The rate, Hz, or None before a full window of frames.
+        """
         if len(self._intervals) < WINDOW:
             return None
         return 1.0 / max(sorted(self._intervals)[WINDOW // 2], 1e-9)
 
     def tick(self, now: float | None = None) -> None:
-        """Count one frame of the loop (at ``now``, seconds, default the monotonic clock).
+        """Count one frame of the loop.
+
+        Args:
+            now: when the frame came, s (default ``time.perf_counter()``, a monotonic clock).
 
         Raises:
             RobotError: once a full window's rate is outside the tolerance of ``expected_hz``.

@@ -70,16 +70,34 @@ class DynamixelBackend(HandBackend):
 
     @property
     def is_connected(self) -> bool:
+        """Whether the bus's port is open."""
         return self.bus.is_connected
 
     @property
     def is_calibrated(self) -> bool:
+        """Whether the motors hold the stored calibration."""
         return self.bus.is_calibrated
 
     def prepare(self, cameras: dict[str, Camera]) -> None:
+        """Nothing: the motors need nothing from the cameras.
+
+        Args:
+            cameras: the robot's cameras (unused).
+        """
         pass  # the motors need nothing from the cameras, which connect first: one that fails leaves them untouched
 
     def connect(self, calibrate: bool) -> None:
+        """Open the bus, ping every motor the hand has, write the calibration (or home the hand), configure.
+
+        Motors that answer but are not in the hand are logged and left untouched; from here on the
+        process ending, or an error inside, turns the torque off.
+
+        Args:
+            calibrate: home the hand when no calibration is stored (False: the motors keep the homing they hold).
+
+        Raises:
+            ConnectionError: the port cannot be opened or a motor of the hand does not answer (LeRobot's).
+        """
         self.bus.connect()  # pings every motor the hand has, at its baud rate; a missing one is named
         self._steps, self._high_current = 0, {}
         atexit.register(self._go_limp)  # however the process ends (a caller's error, a second Ctrl-C): limp
@@ -130,10 +148,20 @@ class DynamixelBackend(HandBackend):
         self.bus.enable_torque()
 
     def setup_motors(self) -> None:
+        """``lerobot-setup-motors``: each motor, plugged in alone, gets its joint's id and the hand's baud rate."""
         setup_hand_motors(self.bus, f"leap_hand {self.hand.id}")
 
     def read_joints(self) -> dict[str, float]:
-        """Positions in one sync read (velocity, current: one more each); a health check every ``health_every``."""
+        """The hand's present state: positions in one sync read (velocity, current: one more each), and
+        a health check (temperature, stall) every ``health_every`` reads.
+
+        Returns:
+            ``<joint>.pos`` (rad) for every joint, then ``<joint>.vel`` (rad/s) and ``<joint>.current``
+            (mA) where the config reads them.
+
+        Raises:
+            HandSafetyError: a motor over ``temperature_limit_c`` or stalled (torque off first).
+        """
         cfg = self.config
         with self._limp_on_error():
             obs = {f"{j}.pos": q for j, q in self._present().items()}
@@ -149,7 +177,15 @@ class DynamixelBackend(HandBackend):
         return obs
 
     def send_targets(self, goal: dict[str, float]) -> dict[str, float]:
-        """One sync write of Goal_Position (with ``max_relative_target`` set, after one sync read to clamp against)."""
+        """One sync write of Goal_Position (with ``max_relative_target`` set, after one sync read to clamp against).
+
+        Args:
+            goal: joint -> absolute target, rad, every joint, finite and inside its limits.
+
+        Returns:
+            ``<joint>.pos`` -> the target written, rad: at most ``max_relative_target`` from the present
+            angle, inside the joint limits, and as the clamped tick value where ``SAFE_TICKS`` cut it.
+        """
         with self._limp_on_error():
             if self.config.max_relative_target is not None:
                 present = self._present()
@@ -163,6 +199,7 @@ class DynamixelBackend(HandBackend):
         return {f"{j}.pos": float(goal[j]) if to_ticks(goal[j]) == ticks[j] else to_rad(ticks[j]) for j in self.joints}
 
     def disconnect(self) -> None:
+        """Torque off on every motor (a broadcast first, then confirmed per motor) and the port closed."""
         self._go_limp()
 
     def _present(self) -> dict[str, float]:

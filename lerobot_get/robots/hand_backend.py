@@ -18,7 +18,9 @@ class HandBackend(abc.ABC):
     """One LEAP hand's joints, read and driven in the simulator's joint angles (rad).
 
     A backend's joint readings and targets are keyed by LeRobot feature name (``<joint>.pos``, and
-    ``<joint>.vel`` / ``<joint>.current`` where the robot's config asks for them).
+    ``<joint>.vel`` / ``<joint>.current`` where the robot's config asks for them). The order of use:
+    ``prepare(cameras)``, the cameras connect, ``connect(calibrate)``, then ``read_joints`` /
+    ``send_targets`` once a frame, ``disconnect``.
     """
 
     @property

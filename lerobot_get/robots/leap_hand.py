@@ -37,7 +37,16 @@ logger = logging.getLogger(__name__)
 
 
 class LeapHand(Robot):
-    """``--robot.type=leap_hand``: one LEAP hand variant (``hand``), driven through its ``backend``."""
+    """``--robot.type=leap_hand``: one LEAP hand variant (``hand``), driven through its ``backend``.
+
+    Args:
+        config: the robot's settings (``--robot.*``): the variant, the backend, bus and safety settings,
+            cameras, the control rate.
+
+    Raises:
+        RobotError: a stored calibration of another variant or with a far homing offset, or a camera
+            that cannot be made (one line naming it).
+    """
 
     config_class = LeapHandConfig
     name = "leap_hand"
@@ -65,24 +74,37 @@ class LeapHand(Robot):
     # --- LeRobot's interface ----------------------------------------------------------------
     @property
     def observation_features(self) -> dict:
+        """LeRobot's observation features: ``<joint>.pos`` for every joint (then ``.vel``, ``.current``
+        if read) -> float, and each camera's name -> its (height, width, 3) frame shape."""
         reads = ["pos"] + ["vel"] * self.config.read_velocity + ["current"] * self.config.read_current
         joints = {f"{j}.{r}": float for r in reads for j in self.joints}  # every .pos first: GET reads them in order
         return joints | {name: (cam.height, cam.width, 3) for name, cam in self.cameras.items()}
 
     @property
     def action_features(self) -> dict:
+        """LeRobot's action features: ``<joint>.pos`` -> float (an absolute target, rad) for every joint."""
         return {f"{j}.pos": float for j in self.joints}
 
     @property
     def is_connected(self) -> bool:
+        """Whether the backend and every camera are connected."""
         return self.backend.is_connected and all(cam.is_connected for cam in self.cameras.values())
 
     @property
     def is_calibrated(self) -> bool:
+        """Whether the hand's angles are the simulator's (always on the twin)."""
         return self.backend.is_calibrated
 
     def connect(self, calibrate: bool = True) -> None:
-        """The cameras, then the hand (a camera that fails leaves the motors untouched); then the hand attached."""
+        """The cameras, then the hand (a camera that fails leaves the motors untouched); then the hand attached
+        to GET's processors (:func:`~lerobot_get.session.attach_hand`).
+
+        Args:
+            calibrate: home the hand when no calibration is stored.
+
+        Raises:
+            RobotError: a camera cannot connect (the others are closed again); the backend's errors.
+        """
         self.backend.prepare(self.cameras)
         try:
             self._connect_cameras()
@@ -101,6 +123,7 @@ class LeapHand(Robot):
         self.backend.calibrate()
 
     def configure(self) -> None:
+        """Apply the config's control settings to the hand (modes, gains, current limit; none on the twin)."""
         self.backend.configure()
 
     def setup_motors(self) -> None:
@@ -108,15 +131,35 @@ class LeapHand(Robot):
         self.backend.setup_motors()
 
     def get_observation(self) -> dict[str, float | np.ndarray]:
-        """One frame: ``<joint>.pos`` (rad; ``.vel`` rad/s, ``.current`` mA if read) and each camera's image."""
+        """One frame, and one tick of the control-rate guard.
+
+        Returns:
+            ``<joint>.pos`` (rad; ``.vel`` rad/s, ``.current`` mA if read) and each camera's newest image,
+            (height, width, 3) uint8.
+
+        Raises:
+            RobotError: the loop has run at another rate than ``control_rate_hz`` for a full window.
+        """
         self.control_rate.tick()  # the loop calls this once a frame
         return self.backend.read_joints() | self._images()
 
     def send_action(self, action: dict[str, float]) -> dict[str, float]:
-        """``<joint>.pos`` targets (rad, every joint) -> the targets the hand was given, after every clamp."""
+        """Drive the hand toward absolute targets.
+
+        Args:
+            action: ``<joint>.pos`` -> target, rad, for exactly the hand's joints; each clamped to its
+                joint limits here.
+
+        Returns:
+            ``<joint>.pos`` -> the target the hand was given, rad, after every clamp (the backend's too).
+
+        Raises:
+            ValueError: a joint missing or unknown, or a target that is not finite; nothing is sent.
+        """
         return self.backend.send_targets(self._checked(action))
 
     def disconnect(self) -> None:
+        """Close the cameras, leave the hand safe (torque off; the twin closed) and detach it from GET's processors."""
         self._disconnect_cameras()
         self.backend.disconnect()
         detach_hand(self.hand)

@@ -20,6 +20,12 @@ from lerobot_get.robots.motors import OPEN_POSE_TOLERANCE, HandSafetyError, Leap
 
 
 class LeapHandLeader(Teleoperator):
+    """``--teleop.type=leap_hand_leader``: a LEAP hand with its torque off, read as the follower's targets.
+
+    Args:
+        config: the leader's settings (``--teleop.*``): its port and variant, the follower's variant.
+    """
+
     config_class = LeapHandLeaderConfig
     name = "leap_hand_leader"
 
@@ -34,21 +40,34 @@ class LeapHandLeader(Teleoperator):
 
     @property
     def action_features(self) -> dict:
+        """``<motor id>.pos`` -> float (rad) for every joint of the follower."""
         return {f"{j}.pos": float for j in self.follower.joint_names}
 
     @property
     def feedback_features(self) -> dict:
+        """None: the leader takes no feedback."""
         return {}
 
     @property
     def is_connected(self) -> bool:
+        """Whether the bus's port is open."""
         return self.bus.is_connected
 
     @property
     def is_calibrated(self) -> bool:
+        """Whether the motors hold the stored calibration."""
         return self.bus.is_calibrated
 
     def connect(self, calibrate: bool = True) -> None:
+        """Open the bus with torque off, and write the stored calibration (or home the hand).
+
+        Args:
+            calibrate: home the leader when no calibration is stored.
+
+        Raises:
+            RobotError: the leader lacks a joint the follower has (before the port is opened).
+            ConnectionError: the port cannot be opened or a motor does not answer (LeRobot's).
+        """
         missing = [j for j in self.follower.joint_names if j not in self.joints]
         if missing:  # the follower would get no target for these joints: refused before the bus is opened
             raise RobotError(f"leap_hand_leader: leader hand {self.hand.id} has joints {self.joints} but follower hand "
@@ -62,7 +81,11 @@ class LeapHandLeader(Teleoperator):
             self.calibrate()
 
     def calibrate(self) -> None:
-        """Homing, as the follower's: held flat and open (every joint at 0 rad), each motor reads 180 degrees."""
+        """Homing, as the follower's: held flat and open (every joint at 0 rad), each motor reads 180 degrees.
+
+        Raises:
+            HandSafetyError: a joint does not read 0 rad after homing; nothing is stored.
+        """
         input(f"Hold leader hand {self.hand.id} flat and open (every joint at 0 rad), then press Enter...")
         self.bus.reset_calibration()
         self.bus.set_half_turn_homings()
@@ -75,6 +98,7 @@ class LeapHandLeader(Teleoperator):
         print(f"calibration saved to {self.calibration_fpath}")
 
     def configure(self) -> None:
+        """Torque off: the leader is moved by hand, never driven."""
         self.bus.disable_torque(num_retry=self.config.retries)
 
     def setup_motors(self) -> None:
@@ -82,14 +106,24 @@ class LeapHandLeader(Teleoperator):
         setup_hand_motors(self.bus, f"leap_hand_leader {self.hand.id}")
 
     def get_action(self) -> dict[str, float]:
-        """The leader's joint angles (rad) for the follower's joints, ``<motor id>.pos``."""
+        """The leader's pose as the follower's action, in one sync read.
+
+        Returns:
+            ``<motor id>.pos`` -> joint angle, rad, for every joint of the follower.
+        """
         present = self._present()
         return {f"{j}.pos": present[j] for j in self.follower.joint_names}
 
     def send_feedback(self, feedback: dict) -> None:
+        """Nothing: no force feedback, the leader's motors stay limp.
+
+        Args:
+            feedback: ignored.
+        """
         pass  # no force feedback: the leader's motors stay limp
 
     def disconnect(self) -> None:
+        """Close the bus, torque off."""
         self.bus.disconnect(disable_torque=True)
 
     def _present(self) -> dict[str, float]:

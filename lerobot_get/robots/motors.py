@@ -33,16 +33,31 @@ OPEN_POSE_TOLERANCE = 0.035  # rad (2 degrees): homing leaves each motor within 
 
 
 class HandSafetyError(RuntimeError):
-    """The hand was stopped (torque off) for its own safety; the message says why."""
+    """The hand was stopped (torque off) for its own safety; the message says why (a motor too hot,
+    stalled, or not at the open pose after homing)."""
 
 
 def to_ticks(q: float) -> int:
-    """Motor position (ticks, unclamped) of the joint angle ``q`` (rad)."""
+    """The motor position of a joint angle.
+
+    Args:
+        q: joint angle, rad (0 = the flat open hand).
+
+    Returns:
+        Position in ticks, ``round((q + pi) · 4096 / 2pi)``, unclamped (2048 at 0 rad).
+    """
     return int(round((q + math.pi) * TICKS_PER_RAD))
 
 
 def to_rad(ticks: int) -> float:
-    """Joint angle (rad) of the motor position ``ticks``."""
+    """The joint angle of a motor position (the inverse of :func:`to_ticks`).
+
+    Args:
+        ticks: motor position, ticks (4096 per turn, 2048 = 0 rad).
+
+    Returns:
+        Joint angle, rad.
+    """
     return ticks / TICKS_PER_RAD - math.pi
 
 
@@ -53,7 +68,14 @@ SAFE_TICKS = (to_ticks(-JOINT_LIMIT_RAD), to_ticks(JOINT_LIMIT_RAD) - 1)  # (0, 
 
 
 def goal_ticks(q: float) -> int:
-    """Goal_Position (ticks) for a joint target ``q`` (rad), clamped into :data:`SAFE_TICKS`."""
+    """The Goal_Position a joint target is written as.
+
+    Args:
+        q: joint target, rad.
+
+    Returns:
+        Ticks, :func:`to_ticks` clamped into :data:`SAFE_TICKS` (0..4095: one turn around the zero).
+    """
     return min(max(to_ticks(q), SAFE_TICKS[0]), SAFE_TICKS[1])
 
 
@@ -62,6 +84,15 @@ def _with(table: dict, value) -> dict:
 
 
 class LeapMotorsBus(DynamixelMotorsBus):
+    """LeRobot's ``DynamixelMotorsBus`` that knows the XC330-M288-T and opens the port at the hand's rate.
+
+    Args:
+        port: the serial port, e.g. ``/dev/ttyUSB0``.
+        motors: joint name -> LeRobot ``Motor`` (:func:`hand_motors`).
+        calibration: joint name -> ``MotorCalibration``, or None (uncalibrated).
+        baudrate: bits per second the motors speak (the LEAP hand's 4 Mbps by default).
+    """
+
     model_ctrl_table = _with(DynamixelMotorsBus.model_ctrl_table, X_SERIES_CONTROL_TABLE)
     model_encoding_table = _with(DynamixelMotorsBus.model_encoding_table, X_SERIES_ENCODINGS_TABLE)
     model_number_table = _with(DynamixelMotorsBus.model_number_table, LEAP_MODEL_NUMBER)
@@ -78,12 +109,34 @@ class LeapMotorsBus(DynamixelMotorsBus):
 
 
 def hand_motors(hand: Hand) -> dict[str, Motor]:
-    """One motor per joint the hand has, named by the joint (= its Dynamixel id)."""
+    """The bus's motors for a hand.
+
+    Args:
+        hand: the variant wired to the bus.
+
+    Returns:
+        joint name -> ``Motor(id = int(name), "xc330-m288", degrees)``, one per joint the hand has.
+    """
     return {name: Motor(int(name), LEAP_MOTOR, MotorNormMode.DEGREES) for name in hand.joint_names}
 
 
 def check_hand(port: str, hand: Hand, baudrate: int = LEAP_BAUDRATE) -> dict:
-    """Broadcast-ping the bus; which motors the hand expects, which answer, their voltage and temperature."""
+    """Broadcast-ping the bus (``hand check``): which motors the hand expects, which answer, their voltage
+    and temperature. Reads only: nothing is written to a motor.
+
+    Args:
+        port: the serial port, e.g. ``/dev/ttyUSB0``.
+        hand: the variant the hand is built as (which motor ids must answer).
+        baudrate: bits per second.
+
+    Returns:
+        ``port``, ``hand``, ``baudrate``; ``motors``: per answering motor ``id``, ``model_number``,
+        ``expected``, ``voltage_v`` (V) and ``temperature_c`` (C); ``missing`` and ``unexpected`` motor ids,
+        and ``wrong_model`` (ids that are not an XC330-M288, model 1240).
+
+    Raises:
+        ConnectionError: the port cannot be opened.
+    """
     bus = LeapMotorsBus(port, hand_motors(hand), baudrate=baudrate)
     try:
         opened = bus.port_handler.openPort()

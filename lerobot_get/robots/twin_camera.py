@@ -29,6 +29,17 @@ TWIN_CAMERA = "leap_twin"
 @CameraConfig.register_subclass(TWIN_CAMERA)
 @dataclass(kw_only=True)
 class LeapTwinCameraConfig(CameraConfig):
+    """``type: leap_twin`` in ``--robot.cameras`` (each field's comment says its unit; draccus shows them).
+
+    Args:
+        fps: frames per second LeRobot expects (a frame is rendered at each read whatever the rate).
+        width, height: frame size, pixels.
+        distance: m from the point looked at (above the palm).
+        azimuth: degrees around the vertical axis.
+        elevation: degrees; negative looks down on the hand.
+        shadows: render shadows (~0.1 s more a frame on a CPU renderer).
+    """
+
     fps: int | None = FPS     # a frame is rendered at each read, whatever the loop's rate; LeRobot asks for one
     # On a CPU renderer (Mesa's llvmpipe) 320x240 takes ~28 ms a frame, 640x480 ~67 ms: past a 20 Hz loop's 50 ms.
     width: int | None = 320
@@ -41,7 +52,11 @@ class LeapTwinCameraConfig(CameraConfig):
 
 
 class LeapTwinCamera(Camera):
-    """RGB frames (height, width, 3) uint8 of the twin of a connected ``LeapHand(backend="sim")``."""
+    """RGB frames (height, width, 3) uint8 of the twin of a connected ``LeapHand(backend="sim")``.
+
+    Args:
+        config: the camera's settings (frame size, viewpoint, shadows).
+    """
 
     def __init__(self, config: LeapTwinCameraConfig):
         super().__init__(config)
@@ -53,18 +68,37 @@ class LeapTwinCamera(Camera):
         return f"LeapTwinCamera({self.width}x{self.height})"
 
     def attach(self, task) -> None:
-        """The twin to render (a :class:`~lerobot_get.sim.task.CubeRotation`; env 0 is drawn)."""
+        """Give the camera the twin to render (the robot does, before the camera connects).
+
+        Args:
+            task: the twin, a :class:`~lerobot_get.sim.task.CubeRotation`; its env 0 is drawn.
+        """
         self.task = task
 
     @property
     def is_connected(self) -> bool:
+        """Whether the renderer is open."""
         return self.renderer is not None
 
     @staticmethod
     def find_cameras() -> list[dict[str, Any]]:
+        """LeRobot's camera discovery.
+
+        Returns:
+            Nothing (an empty list): a twin camera exists with the twin, not on a bus.
+        """
         return []  # nothing to find: it exists with the twin
 
     def connect(self, warmup: bool = True) -> None:
+        """Open the offscreen renderer on the attached twin.
+
+        Args:
+            warmup: render one frame now (the first is the slowest).
+
+        Raises:
+            RobotError: no twin attached (not a ``--robot.backend=sim`` robot's camera), or MuJoCo cannot
+                render offscreen (``MUJOCO_GL``).
+        """
         from lerobot_get.sim.render import TaskRenderer
 
         if self.task is None:
@@ -84,17 +118,42 @@ class LeapTwinCamera(Camera):
             self.read()
 
     def read(self) -> np.ndarray:
+        """Render the twin as it is now.
+
+        Returns:
+            (height, width, 3) uint8 RGB.
+
+        Raises:
+            RobotError: the camera is not connected.
+        """
         if self.renderer is None:
             raise RobotError(f"{self} is not connected")
         return self.renderer()
 
     def async_read(self, timeout_ms: float = 200) -> np.ndarray:
+        """:meth:`read` (the twin renders on demand; there is no capture thread to wait for).
+
+        Args:
+            timeout_ms: unused.
+
+        Returns:
+            (height, width, 3) uint8 RGB.
+        """
         return self.read()
 
     def read_latest(self, max_age_ms: int = 500) -> np.ndarray:
+        """:meth:`read` (each frame is rendered fresh, so none is ever old).
+
+        Args:
+            max_age_ms: unused.
+
+        Returns:
+            (height, width, 3) uint8 RGB.
+        """
         return self.read()
 
     def disconnect(self) -> None:
+        """Close the renderer and forget the twin."""
         if self.renderer is not None:
             self.renderer.close()
             self.renderer = None
