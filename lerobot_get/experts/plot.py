@@ -21,15 +21,33 @@ _TERM_NAMES = {"yaw_rate_clip": "yaw clip"}
 
 
 def reward_label(reward: dict) -> str:
-    """The reward terms that differ from GET-Zero's (``RewardWeights()``): the recipe levers tried."""
+    """The reward terms that differ from GET-Zero's (``RewardWeights()``): the recipe levers tried.
+
+    Args:
+        reward: a run's reward weights, ``asdict(RewardWeights)`` (as its identity or manifest holds them).
+
+    Returns:
+        ``"yaw clip 0.5, drop -30"``-style text, empty when the reward is GET-Zero's.
+    """
     getzero = asdict(RewardWeights())
     return ", ".join(f"{_TERM_NAMES.get(name, name)} {value:g}" for name, value in reward.items()
                      if name in getzero and value != getzero[name])
 
 
 def read_curve(run: Path) -> tuple[str, list[dict]]:
-    """(label, curve points) of a run folder, from its manifest or, if longer (a run still training, or
-    extended past its manifest), its progress file."""
+    """A run's learning curve, from its manifest or, if longer (a run still training, or extended past
+    its manifest), its progress file.
+
+    Args:
+        run: the run folder (``manifest.json`` and/or ``progress.json``).
+
+    Returns:
+        (label, points): the legend text (hand, seed, reward and settings changed, warm start, bf16) and
+        the curve, each point ``wall_s`` (s), ``env_steps``, ``deg_per_s``, ``drops_per_min``.
+
+    Raises:
+        ExpertError: the folder holds neither file.
+    """
     found = {name: json.loads((run / name).read_text()) for name in ("manifest.json", "progress.json")
              if (run / name).exists()}
     if not found:
@@ -49,6 +67,16 @@ def read_curve(run: Path) -> tuple[str, list[dict]]:
 
 
 def plot_curves(runs: list[Path], out: Path) -> Path:
+    """``expert plot``: runs' learning curves side by side, deg/s against wall time (min) and env steps
+    (millions), and drops per minute against env steps, with GET-Zero's 12 deg/s bar dashed.
+
+    Args:
+        runs: run folders (:func:`read_curve`).
+        out: the PNG to write (atomically; its folder is made).
+
+    Returns:
+        ``out``, as a Path.
+    """
     # Drops beside speed: a policy that flings the cube scores yaw while it falls, then restarts from a grasp.
     fig, (by_time, by_steps, drops) = plt.subplots(1, 3, figsize=(16, 4.5))
     by_steps.sharey(by_time)

@@ -15,7 +15,15 @@ from lerobot_get.paths import SHIPPED_EXPERTS
 
 
 class ExpertPolicy:
-    """Deterministic actions (envs, dof) in [-1, 1] from expert observations (envs, obs_dim)."""
+    """Deterministic actions (envs, dof) in [-1, 1] from expert observations (envs, obs_dim).
+
+    ``obs_dim`` is the task's proprioception, 3 steps of history x (dof joint angles in rad, dof PD
+    targets in rad, sin and cos of the gait clock): ``3 * (2 * dof + 2)``.
+
+    Args:
+        module: the actor (TorchScript or a module with the same call), normaliser included.
+        num_envs: how many envs it acts for (kept for the callers that size buffers by it).
+    """
 
     def __init__(self, module: torch.nn.Module, num_envs: int):
         self.module = module.eval()
@@ -23,11 +31,33 @@ class ExpertPolicy:
 
     @classmethod
     def from_module(cls, model, num_envs: int) -> ExpertPolicy:
-        """From an rsl-rl ``MLPModel`` being trained (its JIT-compatible twin, without scripting)."""
+        """The policy of an rsl-rl ``MLPModel`` being trained (its JIT-compatible twin, without scripting).
+
+        Args:
+            model: the runner's inference policy (``runner.get_inference_policy()``).
+            num_envs: how many envs it acts for.
+
+        Returns:
+            An :class:`ExpertPolicy` on a copy of the actor (evaluating it cannot move its normaliser).
+        """
         return cls(model.as_jit(), num_envs)
 
     @classmethod
     def load(cls, path: str | Path, num_envs: int, hand: Hand | None = None) -> ExpertPolicy:
+        """An exported expert (``policy.pt``, TorchScript) read with TorchScript's own loader.
+
+        Args:
+            path: the ``policy.pt``.
+            num_envs: how many envs it acts for.
+            hand: the hand it will drive; with a ``manifest.json`` beside ``path``, its joints must be
+                the ones the expert was trained on.
+
+        Returns:
+            The :class:`ExpertPolicy`.
+
+        Raises:
+            ExpertError: the expert was trained on other joints, or the file is not a TorchScript module.
+        """
         path = Path(path)
         manifest = path.with_name("manifest.json")
         if hand is not None and manifest.exists():
@@ -45,6 +75,17 @@ class ExpertPolicy:
         return cls(module, num_envs)
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
+        """Act.
+
+        Args:
+            obs: (envs, obs_dim) expert observations (the task's ``observation()``).
+
+        Returns:
+            (envs, dof) float32 delta actions, clipped to [-1, 1] (1 = 1/24 rad of PD target).
+
+        Raises:
+            ExpertError: the observation does not fit the network (an expert of another hand).
+        """
         with torch.inference_mode():
             try:
                 action = self.module(torch.as_tensor(obs, dtype=torch.float32))
@@ -55,7 +96,15 @@ class ExpertPolicy:
 
 
 def export_policy(runner, path: Path) -> Path:
-    """Write the runner's current actor as TorchScript, atomically."""
+    """Write the runner's current actor as TorchScript (rsl-rl's exporter), atomically.
+
+    Args:
+        runner: the rsl-rl ``OnPolicyRunner``.
+        path: the ``policy.pt`` to write; its folder must exist.
+
+    Returns:
+        ``path``.
+    """
     tmp = path.with_name(f".{path.name}.tmp")
     runner.export_policy_to_jit(str(path.parent), tmp.name)
     os.replace(tmp, path)
@@ -63,7 +112,17 @@ def export_policy(runner, path: Path) -> Path:
 
 
 def resolve_expert(spec: str) -> Path:
-    """``expert:ID`` (a shipped expert) or a path to ``policy.pt`` or the folder holding it."""
+    """Where an expert named on the command line is.
+
+    Args:
+        spec: ``expert:ID`` (a shipped expert), a ``policy.pt`` path, or the folder holding one.
+
+    Returns:
+        The ``policy.pt`` path (it exists).
+
+    Raises:
+        ExpertError: no shipped expert of that hand (the shipped ones are named), or no such file.
+    """
     if spec.startswith("expert:"):
         path = SHIPPED_EXPERTS / spec.removeprefix("expert:") / "policy.pt"
         if not path.exists():
@@ -80,7 +139,21 @@ def resolve_expert(spec: str) -> Path:
 
 
 def list_experts(root: Path = SHIPPED_EXPERTS) -> list[dict]:
-    """One row per ``<hand>/manifest.json`` under ``root``, checked, sorted by hand."""
+    """The experts under ``root`` (``expert list``), each manifest checked.
+
+    Args:
+        root: a folder of ``<hand>/manifest.json`` + ``policy.pt`` (default: the shipped experts).
+
+    Returns:
+        One row per hand, sorted by hand: ``hand``, ``deg_per_s``, ``drops_per_min``, ``env_steps``,
+        ``wall_time_s`` (s), ``passes``, ``strict_deg_per_s`` (None if not scored), ``warm_start``
+        (source hand or None), ``time_to_bar_s`` and ``steps_to_bar`` (to 12 deg/s in the quick
+        evaluations; None if never), ``checkpoint`` (the ``policy.pt`` path).
+
+    Raises:
+        ExpertError: a manifest unreadable or missing a field, in another hand's folder, or without its
+            ``policy.pt``.
+    """
     rows = []
     for path in sorted(Path(root).glob("*/manifest.json")):
         try:

@@ -54,7 +54,14 @@ SEED_RULE = "--seed must be >= 0 and --threads >= 1"
 
 
 def meets_bar(score: dict) -> bool:
-    """GET-Zero's bar (>= 12 deg/s), with at most one drop per 30 s."""
+    """GET-Zero's bar (>= 12 deg/s), with at most one drop per 30 s.
+
+    Args:
+        score: an evaluation's result (``deg_per_s``, ``drops_per_min``).
+
+    Returns:
+        True when it meets both.
+    """
     return score["deg_per_s"] >= PASS_DEG_PER_S and score["drops_per_min"] <= MAX_DROPS_PER_MIN
 
 
@@ -66,6 +73,9 @@ def expert_task() -> TaskConfig:
     deg/s) even when it averages 7: with GET-Zero's clip a faster gait earns little more while its pose
     penalty grows (docs/experts.md, "The recipe"). The pool lets envs holding the same cube share one
     model, which keeps the models in cache (docs/simulator.md, "Cubes share models").
+
+    Returns:
+        A fresh :class:`TaskConfig` (``yaw_rate_clip`` 0.5 rad/s, ``TRAINING_CUBES_PER_SCALE`` cubes per scale).
     """
     return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5),
                       randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
@@ -79,6 +89,28 @@ TRAINING_SETTINGS = ("init_std", "learning_rate", "desired_kl", "epochs", "mini_
 
 @dataclass
 class ExpertConfig:
+    """One expert training's settings; ``__post_init__`` refuses bad values in one ValueError.
+
+    Args:
+        num_envs: envs simulated together (``--envs``).
+        steps_per_env: control steps each env adds per PPO iteration.
+        actor_hidden, critic_hidden: MLP hidden layer sizes.
+        init_std: the Gaussian action std at the start (actions in [-1, 1] units).
+        learning_rate: PPO's initial learning rate (adapted to ``desired_kl``).
+        desired_kl: the KL divergence per update the adaptive schedule aims at.
+        epochs, mini_batches: passes over each iteration's batch, and mini-batches per pass.
+        gamma, lam: discount and GAE lambda, per control step.
+        entropy_coef: PPO's entropy bonus.
+        mixed_precision: the PPO update under bf16 autocast (default: where the CPU multiplies bf16 natively).
+        pushes: random pushes on the cube while training.
+        threads: torch and MuJoCo threads (``--threads``).
+        checkpoint_minutes: training wall time between checkpoints, min.
+        eval_minutes: training wall time between quick evaluations (the learning curve), min.
+        eval_envs, eval_steps: a quick evaluation's envs and control steps.
+        final_eval_envs, final_eval_steps: the manifest's score, the paper's protocol (100 x 500).
+        task: the task trained on (:func:`expert_task`).
+    """
+
     num_envs: int = 512
     steps_per_env: int = 24
     # [512, 256, 128] (the prototype's) made the PPO update 4x slower on 2 cores for no gain seen.
@@ -129,7 +161,12 @@ class ExpertConfig:
             raise ValueError(f"ExpertConfig: {'; '.join(bad)}")
 
     def rsl_rl(self) -> dict:
-        """The ``OnPolicyRunner`` config (a fresh dict: the runner mutates what it is given)."""
+        """The ``OnPolicyRunner`` config of these settings.
+
+        Returns:
+            rsl-rl's runner dict (PPO with an adaptive schedule, MLP actor and critic with observation
+            normalisation, a Gaussian action distribution), a fresh copy: the runner mutates what it is given.
+        """
         return copy.deepcopy({
             "num_steps_per_env": self.steps_per_env,
             "save_interval": 10**9,  # checkpoints are ours (atomic, by wall time)
@@ -150,9 +187,16 @@ class ExpertConfig:
 
 
 def changed_training(settings: dict) -> dict:
-    """The ``TRAINING_SETTINGS`` in ``settings`` (an ``ExpertConfig``'s fields, or a manifest's ``config``) that
-    differ from ``ExpertConfig``'s defaults, ``{name: value}``: part of a run's identity, so that a run is
-    resumed under the settings it began with, and shown in its curve's label."""
+    """The learning settings that differ from the defaults: part of a run's identity, so that a run is
+    resumed under the settings it began with, and shown in its curve's label.
+
+    Args:
+        settings: an ``ExpertConfig``'s fields (``vars(config)``) or a manifest's ``config``.
+
+    Returns:
+        ``{name: value}`` of the ``TRAINING_SETTINGS`` in ``settings`` that differ from ``ExpertConfig``'s
+        defaults (empty on the defaults).
+    """
     defaults = {f.name: f.default for f in fields(ExpertConfig)}
     return {name: settings[name] for name in TRAINING_SETTINGS if name in settings and settings[name] != defaults[name]}
 
@@ -242,6 +286,13 @@ def load_checkpoint(path: Path) -> dict:
 
     Args:
         path: the run's ``checkpoint.pt`` (rsl-rl's save: state dicts, ``iter``, ``infos``).
+
+    Returns:
+        The checkpoint's dict: ``actor_state_dict``, ``critic_state_dict``, ``optimizer_state_dict``,
+        ``iter``, ``infos`` (our run state: identity, counters, curve, random states).
+
+    Raises:
+        ExpertError: the file asks to build a Python object, cannot be read, or holds no rsl-rl state dicts.
     """
     try:
         loaded = torch.load(path, weights_only=True, map_location="cpu")
@@ -290,6 +341,19 @@ class ExpertTraining:
     every few minutes, the wall-time deadline, SIGINT/SIGTERM); ``finish()`` checkpoints, exports
     ``policy.pt``, scores it with the paper's protocol and writes ``manifest.json``; ``close()`` frees
     the simulator and the log. :func:`train_expert` runs the whole sequence.
+
+    Args:
+        hand: the hand to train.
+        out: the run folder (created).
+        seed: torch's and the task's seed.
+        resume: continue the run in ``out`` (its ``checkpoint.pt`` must exist).
+        config: the settings (default ``ExpertConfig()``).
+        progress: show a progress bar and the quick evaluations.
+        warm_start: a ``policy.pt`` to begin from (:meth:`start_from`), recorded in the run's identity.
+
+    Raises:
+        FileExistsError: ``out`` already holds a run and ``resume`` is False.
+        FileNotFoundError: ``resume`` and no ``checkpoint.pt`` in ``out``.
     """
 
     def __init__(self, hand: Hand, out: str | Path, seed: int = 0, resume: bool = False,
@@ -351,6 +415,12 @@ class ExpertTraining:
         actor, action std, critic and optimiser (rsl-rl's own partial load), so a run can go on under other
         settings (a heavier drop penalty) without the fresh critic and std of a warm start, which undo the gait
         the run has learned (docs/experts.md, "Warm starts" and "A run that drops the cube").
+
+        Args:
+            policy: the source ``policy.pt`` (the one given to the constructor as ``warm_start``).
+
+        Raises:
+            ExpertError: the source cannot be loaded, mapped, or (same hand) continued.
         """
         checkpoint = Path(policy).with_name("checkpoint.pt")
         if self.warm_source.id == self.hand.id and checkpoint.exists():
@@ -382,7 +452,16 @@ class ExpertTraining:
 
     def learn(self, iterations: int, minutes: float | None = None, stop_at: float | None = None) -> None:
         """Train until ``iterations`` in all (resumed ones count), ``minutes`` of training wall time, or
-        (with ``stop_at``) the first quick evaluation at >= ``stop_at`` deg/s and <= 2 drops/min."""
+        (with ``stop_at``) the first quick evaluation at >= ``stop_at`` deg/s and <= 2 drops/min.
+
+        Args:
+            iterations: PPO iterations in all, each ``num_envs`` x ``steps_per_env`` env steps.
+            minutes: training wall time in all, min (None: no limit).
+            stop_at: deg/s to stop at (None: never early).
+
+        Raises:
+            TrainingPaused: SIGINT or SIGTERM, after the iteration's checkpoint.
+        """
         self.iterations, self.minutes, self.stop_at = iterations, minutes, stop_at
         # only this call's evaluations can stop it (a resumed run that stopped before goes on), and the
         # evaluation at 0 steps of a warm start made just before
@@ -402,7 +481,11 @@ class ExpertTraining:
                 self.runner.logger.writer.close()
 
     def reached_stop(self) -> bool:
-        """This ``learn`` call's last quick evaluation met its ``stop_at`` (a warm start's first may already)."""
+        """Whether this ``learn`` call's last quick evaluation met its ``stop_at`` (a warm start's first may).
+
+        Returns:
+            True when ``stop_at`` is set and that evaluation has >= ``stop_at`` deg/s and <= 2 drops/min.
+        """
         curve = self.state["curve"][self.first_new_point:]
         return (self.stop_at is not None and bool(curve) and curve[-1]["deg_per_s"] >= self.stop_at
                 and curve[-1]["drops_per_min"] <= MAX_DROPS_PER_MIN)
@@ -466,7 +549,14 @@ class ExpertTraining:
 
     def finish(self) -> dict:
         """Checkpoint, export ``policy.pt``, score it (the paper's protocol, with the task's physics and with
-        strict physics), close, write ``manifest.json``."""
+        strict physics), close, write ``manifest.json``.
+
+        Returns:
+            The manifest: ``hand``, ``seed``, ``iterations``, ``env_steps``, ``wall_time_s``, the quick
+            evaluations' ``time_to_12_deg_s`` (s) and ``steps_to_12_deg_s``, ``score`` and ``strict_score``
+            (deg/s, drops/min), ``passes``, ``warm_start``, ``stopped_at_bar``, the machine, ``obs_dim``,
+            ``dof``, ``joint_names``, the ``config`` and the ``curve``.
+        """
         config, state, hand = self.config, self.state, self.hand
         self.save()
         export_policy(self.runner, self.out / "policy.pt")
@@ -499,8 +589,18 @@ class ExpertTraining:
 
 def score_expert(hand: Hand, policy: Path, physics: str, config: ExpertConfig | None = None,
                  progress: bool = True) -> dict:
-    """An expert's ``policy.pt`` on the paper's protocol (``config``'s final_eval envs x steps, seed 0), under
-    ``physics`` ("fast" as trained, or "strict")."""
+    """An expert's ``policy.pt`` on the paper's protocol (``config``'s final_eval envs x steps, seed 0).
+
+    Args:
+        hand: the hand it drives.
+        policy: its ``policy.pt``.
+        physics: ``"fast"`` (as trained) or ``"strict"``.
+        config: whose ``final_eval_envs``, ``final_eval_steps`` and ``threads`` to use (default the defaults).
+        progress: show the evaluation's progress bar.
+
+    Returns:
+        The metric's result (:func:`~lerobot_get.sim.evaluate.evaluate`): ``deg_per_s``, ``drops_per_min``, ...
+    """
     config = config or ExpertConfig()
     return evaluate(hand, lambda e: ExpertPolicy.load(policy, e.num_envs, hand), envs=config.final_eval_envs,
                     steps=config.final_eval_steps, seed=0, physics=physics, threads=config.threads, progress=progress)
@@ -518,6 +618,26 @@ def train_expert(hand: Hand, out: str | Path, seed: int = 0, iterations: int = 7
 
     ``checkpoint.pt`` holds weights, optimiser, the run's counters and curve, and the random states, in
     one atomically replaced file (``progress.json`` mirrors the counters for ``expert plot``).
+
+    Args:
+        hand: the hand to train.
+        out: the run folder.
+        seed: torch's and the task's seed.
+        iterations: PPO iterations in all (resumed ones count).
+        minutes: training wall time in all, min (None: no limit).
+        resume: continue the run in ``out`` from its checkpoint.
+        config: the settings (default ``ExpertConfig()``).
+        progress: show progress.
+        warm_start: see above.
+        stop_at: see above, deg/s.
+
+    Returns:
+        The manifest (:meth:`ExpertTraining.finish`).
+
+    Raises:
+        FileExistsError: ``out`` already holds a run and ``resume`` is False.
+        FileNotFoundError: ``resume`` and no ``checkpoint.pt`` in ``out``.
+        ExpertError: ``out`` holds a run of other settings, or a checkpoint or warm start cannot be used.
     """
     training = ExpertTraining(hand, out, seed=seed, resume=resume, config=config, progress=progress,
                               warm_start=warm_start)

@@ -27,13 +27,27 @@ STEADY_SOURCE_DROPS_PER_MIN = 1.0  # in the source's own final score; the bar it
 
 
 def graph_distance(a: Hand, b: Hand) -> int:
-    """Motors present in one hand only, plus links extended in one hand only."""
+    """How far apart two hands are as graphs.
+
+    Args:
+        a, b: the hands.
+
+    Returns:
+        The motors present in one hand only plus the links extended in one hand only.
+    """
     extended = [{link.name for link in h.links if link.extended} for h in (a, b)]
     return len(set(a.joint_names) ^ set(b.joint_names)) + len(extended[0] ^ extended[1])
 
 
 def stubs(hand: Hand) -> set[str]:
-    """The fingers of ``hand`` cut to one joint (MCP flexion driving the fingertip from the palm)."""
+    """The fingers cut to one joint (MCP flexion driving the fingertip from the palm).
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        Their names (``index``, ``middle``, ``ring``).
+    """
     return {finger for finger, joints in hand.fingers.items() if joints == 1}
 
 
@@ -52,6 +66,16 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
     runs ended at 9.5-10.1 after 11M steps. Steadiness next: on the short thumb's own grasp pose all three
     runs started from 119 (1.03 drops/min) learned to fling the cube (4.5-11.2 drops/min), none of the twelve
     from steadier short-thumb experts did (docs/experts.md).
+
+    Args:
+        hand: the hand to train.
+        root: a folder of ``<hand>/manifest.json`` + ``policy.pt`` (default: the shipped experts).
+
+    Returns:
+        (source hand, its ``policy.pt``).
+
+    Raises:
+        ExpertError: no candidate under ``root``.
     """
     train_only, hand_stubs = hand_split(hand.id) == "train", stubs(hand)
     candidates = []
@@ -74,7 +98,17 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
 
 
 def source_hand(policy: Path) -> Hand:
-    """The hand an expert's ``policy.pt`` was trained on, from the ``manifest.json`` beside it."""
+    """The hand an expert's ``policy.pt`` was trained on, from the ``manifest.json`` beside it.
+
+    Args:
+        policy: the ``policy.pt``.
+
+    Returns:
+        The :class:`Hand` its manifest names.
+
+    Raises:
+        ExpertError: no ``manifest.json`` beside it.
+    """
     manifest = policy.with_name("manifest.json")
     if not manifest.exists():
         raise ExpertError(f"warm start {policy}: no manifest.json beside it to say which hand it was trained on")
@@ -85,8 +119,14 @@ def observation_slots(source: Hand, target: Hand, history: int) -> list[int | No
     """For each target observation column, the source column of the same quantity, or None.
 
     Args:
+        source: the hand the source actor was trained on.
+        target: the hand the actor is for.
         history: control steps stacked in the observation (``TaskConfig.history``); each frame is
             [q (dof), target (dof), sin, cos].
+
+    Returns:
+        ``history * (2 * target.dof + 2)`` entries: a source column index, or None for a joint the
+        source lacks (the phase columns always map).
     """
     index = {name: k for k, name in enumerate(source.joint_names)}
     src_frame = 2 * source.dof + 2
@@ -109,6 +149,17 @@ def mapped_actor_state(source_state: dict[str, torch.Tensor], target_state: dict
             and ``mlp.<i>.weight``/``bias`` (first layer (hidden, source obs), last (source dof, hidden)).
         target_state: a freshly built target actor's state dict (same hidden sizes); its other entries
             (the action std) are kept.
+        source, target: the two hands.
+        history: control steps stacked in the observation.
+
+    Returns:
+        A new state dict for the target actor: hidden layers copied; the first layer's columns and the
+        normaliser's statistics moved to the same motors' slots (zero weights and a unit normaliser for
+        a motor the source lacks); the last layer's rows moved likewise (zero for such a motor).
+
+    Raises:
+        ExpertError: the two actors' layers or hidden sizes differ, or the source's input width is not
+            its hand's.
     """
     state = {k: v.clone() for k, v in target_state.items()}
     layers = sorted({int(k.split(".")[1]) for k in source_state if k.startswith("mlp.")})
@@ -155,7 +206,18 @@ def mapped_actor_state(source_state: dict[str, torch.Tensor], target_state: dict
 
 def warm_start_actor(actor: torch.nn.Module, policy: Path, source: Hand, target: Hand, history: int) -> None:
     """Load into ``actor`` (rsl-rl ``MLPModel``) the shipped expert ``policy`` of hand ``source``, mapped onto
-    ``target``'s motors."""
+    ``target``'s motors (:func:`mapped_actor_state`).
+
+    Args:
+        actor: the new run's actor, changed in place.
+        policy: the source expert's ``policy.pt`` (TorchScript).
+        source: the hand it was trained on.
+        target: the hand ``actor`` is for.
+        history: control steps stacked in the observation.
+
+    Raises:
+        ExpertError: ``policy`` cannot be loaded or does not map (see :func:`mapped_actor_state`).
+    """
     try:
         exported = torch.jit.load(str(policy), map_location="cpu")
     except (RuntimeError, ValueError, OSError) as e:
