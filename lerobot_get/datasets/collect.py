@@ -72,11 +72,19 @@ class CollectConfig:
                             f"action noise {self.action_noise}")
 
     def episodes(self) -> int:
-        """Episodes per hand: ``ceil(hours · 3600 · 20 / episode_steps)``, at least 1."""
+        """Episodes per hand.
+
+        Returns:
+            ``ceil(hours · 3600 · 20 / episode_steps)``, at least 1.
+        """
         return max(1, math.ceil(self.hours * 3600 * FPS / self.episode_steps))
 
     def rounds(self) -> int:
-        """Rounds per hand: ``ceil(episodes() / num_envs)``."""
+        """Rounds per hand.
+
+        Returns:
+            ``ceil(episodes() / num_envs)``.
+        """
         return math.ceil(self.episodes() / self.num_envs)
 
 
@@ -127,6 +135,16 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
         policies: each task's expert, acting for its ``num_envs`` envs.
         seeds: each task's round seed (its randomisation and its DART noise).
         episodes: how many of each task's envs' episodes to return (<= its ``num_envs``).
+        action_noise: DART's std on the executed action (0: none).
+        actor: DAgger's student, acting instead of the experts (None: the experts act).
+
+    Returns:
+        Per task, (episodes, stats): each episode a dict feature key -> (frames, width) float32 schema
+        array, and the round's ``yaw`` (rad), ``drops`` and ``env_seconds`` (s simulated, counted until
+        each episode ended).
+
+    Raises:
+        ActionError: an expert's or the actor's action is not finite (nothing of the round is returned).
     """
     noises = []
     for task, seed in zip(tasks, seeds, strict=True):
@@ -274,10 +292,24 @@ def collect(hands: list[Hand], experts: dict[str, Path], out: str | Path, config
     (of the hand as it was driven: with ``actor``, the student's score on the round's episodes).
 
     Args:
+        hands: the hands to collect on.
+        experts: hand id -> its expert's ``policy.pt``.
+        out: the dataset folder to make (must not exist; its ``.parts`` sibling holds finished rounds).
+        config: how much and how (:class:`CollectConfig`).
+        repo_id: the dataset's repo id (default ``local/<out name>``).
+        progress: show a progress bar of episodes.
         actor: DAgger, optional: ``actor(tasks)`` gives the policy that drives the hands of ``tasks`` (up
             to ``HANDS_PER_BATCH`` at a time; a :class:`~lerobot_get.sim.evaluate.HandsPolicy`, e.g.
             ``eval.sim_policy.hands_policy_factory``'s); the expert still labels every frame.
         actor_id: what identifies the actor for resuming (e.g. a hash of its weights).
+
+    Returns:
+        ``root``, ``repo_id``, ``episodes``, ``frames``, ``hours``; ``hands``: per hand ``rounds_resumed``
+        and, for the rounds simulated now, ``deg_per_s`` and ``drops_per_min``; timings ``sim_s``,
+        ``write_s``, ``merge_s`` (s), ``frames_written``, ``frames_per_s_written``, ``data_bytes_per_frame``.
+
+    Raises:
+        DemoError: ``out`` exists, or its parts were made with other settings, hands, experts or actor.
     """
     import datasets
 

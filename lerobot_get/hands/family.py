@@ -160,6 +160,9 @@ def describe(hand_id: str) -> str:
 
     Args:
         hand_id: a zero-padded id, 001-633.
+
+    Returns:
+        ``"graph variant of LEAP v1"`` or ``"1.5 cm link extensions of hand <base id>"``.
     """
     n = int(hand_id)
     if n <= N_GRAPH_VARIANTS:

@@ -26,6 +26,13 @@ def find_lone_motor(bus: LeapMotorsBus, label: str, likeliest: int | None = None
         bus: the hand's bus, its port open.
         label: what the errors call the motor being set up (e.g. ``leap_hand 001 motor 3``).
         likeliest: a baud rate (bps) to try first, e.g. the one the previous motor was found at.
+
+    Returns:
+        (baud rate in bps, motor id) of the one motor found.
+
+    Raises:
+        RobotError: several motors answer, the one that answers is not an XC330-M288-T, or none answers
+            at any rate.
     """
     rates = [r for r in (likeliest, FACTORY_BAUDRATE, bus.default_baudrate) if r is not None]
     rates = list(dict.fromkeys(rates + list(X_SERIES_BAUDRATE_TABLE)))
