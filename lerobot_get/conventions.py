@@ -12,7 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from lerobot_get.errors import ActionError
-from lerobot_get.hands.spec import MOTOR_IDS, Hand
+from lerobot_get.hands.base import MOTOR_IDS
+from lerobot_get.hands.spec import Hand
 
 SLOTS = len(MOTOR_IDS)  # one per LEAP motor id, in MOTOR_IDS order
 CONTROL_DT = 0.05  # s, 20 Hz

@@ -16,7 +16,7 @@ from lerobot_get.paths import SHIPPED_EXPERTS
 def _expert_config(args):
     """The flags of a training: the run's own here (--seed, --iterations, --minutes), the config's
     (--envs, --threads) checked by ExpertConfig itself, --reward-scale by ``scaled_reward``."""
-    from lerobot_get.experts.train import COUNTS_RULE, SEED_RULE, ExpertConfig, scaled_reward
+    from lerobot_get.experts.config import COUNTS_RULE, SEED_RULE, ExpertConfig, scaled_reward
 
     seed = getattr(args, "seed", 0)  # farm has --seeds, all >= 0
     if seed < 0:

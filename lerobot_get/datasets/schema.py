@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from lerobot_get.conventions import ACTION, OBSERVATION_FEATURES
-from lerobot_get.hands.spec import MOTOR_IDS
+from lerobot_get.hands.base import MOTOR_IDS
 
 
 def _slots(suffix: str) -> list[str]:

@@ -15,7 +15,8 @@ from functools import partial
 from pathlib import Path
 
 from lerobot_get.errors import ExpertError
-from lerobot_get.experts.train import ExpertConfig, meets_bar, train_expert
+from lerobot_get.experts.config import ExpertConfig
+from lerobot_get.experts.train import meets_bar, train_expert
 from lerobot_get.experts.warm_start import nearest_expert
 from lerobot_get.files import write_atomic
 from lerobot_get.hands import Hand, get_hand

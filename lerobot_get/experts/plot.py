@@ -13,7 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from lerobot_get.errors import ExpertError  # noqa: E402
-from lerobot_get.experts.train import PASS_DEG_PER_S, changed_training  # noqa: E402
+from lerobot_get.experts.config import changed_training  # noqa: E402
+from lerobot_get.experts.train import PASS_DEG_PER_S  # noqa: E402
 from lerobot_get.files import write_atomic  # noqa: E402
 from lerobot_get.sim.task import RewardWeights  # noqa: E402
 

@@ -68,7 +68,7 @@ class ExpertPolicy:
                                   f"hand {hand.id} has joints {hand.joint_names}")
         try:  # TorchScript's own loader: it builds tensors and TorchScript modules only, never unpickles a
             # Python object (a pickle named policy.pt is refused here); the run's pickled checkpoint.pt is
-            # read by experts.train.load_checkpoint with weights_only=True
+            # read by experts.runner.load_checkpoint with weights_only=True
             module = torch.jit.load(str(path), map_location="cpu")
         except (RuntimeError, ValueError, OSError) as e:
             raise ExpertError(f"expert checkpoint {path} cannot be loaded: {str(e).splitlines()[0]}") from None

@@ -14,16 +14,11 @@ from __future__ import annotations
 import contextlib
 import copy
 import json
-import math
 import os
-import pickle
-import re
-import signal
 import subprocess
 import sys
-import threading
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict
 from pathlib import Path
 
 import torch
@@ -31,26 +26,24 @@ from rsl_rl.runners import OnPolicyRunner
 from tqdm import tqdm
 
 from lerobot_get.errors import ExpertError
+from lerobot_get.experts.config import ExpertConfig, changed_training
 from lerobot_get.experts.policy import ExpertPolicy, export_policy
+from lerobot_get.experts.runner import Deadline, HookedRunner, TrainingPaused, pause_on_signals
 from lerobot_get.experts.vec_env import RotationVecEnv
 from lerobot_get.experts.warm_start import source_hand, warm_start_actor
 from lerobot_get.files import write_atomic
 from lerobot_get.hands.spec import Hand
-from lerobot_get.machine import cpu_flags, cpu_model, native_bf16
+from lerobot_get.machine import cpu_flags, cpu_model
 from lerobot_get.sim.evaluate import evaluate
 from lerobot_get.sim.grasps import load_grasps
 from lerobot_get.sim.step_rate import machine_step_rate
-from lerobot_get.sim.task import TRAINING_CUBES_PER_SCALE, CubeRotation, Randomization, RewardWeights, TaskConfig
+from lerobot_get.sim.task import CubeRotation
 
 PASS_DEG_PER_S = 12.0  # GET-Zero's bar: a full turn within 30 s on average
 # Ours on top: the cube held for those 30 s. The metric counts a falling cube's yaw, so a policy that
 # flings the cube passes GET-Zero's bar alone (docs/experts.md, "The bar").
 MAX_DROPS_PER_MIN = 2.0
 BAR = f">= {PASS_DEG_PER_S:g} deg/s, <= {MAX_DROPS_PER_MIN:g} drops/min"  # how messages name it
-# The rules of a training's flags, as messages state them (ExpertConfig checks --envs and --threads,
-# the CLI the run's own --seed, --iterations and --minutes).
-COUNTS_RULE = "--envs and --iterations must be >= 1 and --minutes > 0"
-SEED_RULE = "--seed must be >= 0 and --threads >= 1"
 
 
 def meets_bar(score: dict) -> bool:
@@ -65,171 +58,6 @@ def meets_bar(score: dict) -> bool:
     return score["deg_per_s"] >= PASS_DEG_PER_S and score["drops_per_min"] <= MAX_DROPS_PER_MIN
 
 
-def expert_task() -> TaskConfig:
-    """The task experts train on: GET-Zero's, but with the rewarded yaw rate clipped at 0.5 rad/s, not 0.25,
-    and each episode's cube drawn from a pool made when the task starts (the scores stay GET-Zero's protocol).
-
-    A finger gait turns the cube in bursts, so its per-step yaw rate often passes 0.25 rad/s (14.3
-    deg/s) even when it averages 7: with GET-Zero's clip a faster gait earns little more while its pose
-    penalty grows (docs/experts.md, "The recipe"). The pool lets envs holding the same cube share one
-    model, which keeps the models in cache (docs/simulator.md, "Cubes share models").
-
-    Returns:
-        A fresh :class:`TaskConfig` (``yaw_rate_clip`` 0.5 rad/s, ``TRAINING_CUBES_PER_SCALE`` cubes per scale).
-    """
-    return TaskConfig(reward=RewardWeights(yaw_rate_clip=0.5),
-                      randomization=Randomization(cubes_per_scale=TRAINING_CUBES_PER_SCALE))
-
-
-# What shapes the learning, beyond the task, the batch and the networks (which a run's identity names on
-# their own). The rest (threads, bf16, evaluation and checkpoint cadence) may change when a run resumes.
-TRAINING_SETTINGS = ("init_std", "learning_rate", "desired_kl", "epochs", "mini_batches", "gamma", "lam",
-                     "entropy_coef", "pushes")
-
-
-@dataclass
-class ExpertConfig:
-    """One expert training's settings; ``__post_init__`` refuses bad values in one ValueError.
-
-    Args:
-        num_envs: envs simulated together (``--envs``).
-        steps_per_env: control steps each env adds per PPO iteration.
-        actor_hidden, critic_hidden: MLP hidden layer sizes.
-        init_std: the Gaussian action std at the start (actions in [-1, 1] units).
-        learning_rate: PPO's initial learning rate (adapted to ``desired_kl``).
-        desired_kl: the KL divergence per update the adaptive schedule aims at.
-        epochs, mini_batches: passes over each iteration's batch, and mini-batches per pass.
-        gamma, lam: discount and GAE lambda, per control step.
-        entropy_coef: PPO's entropy bonus.
-        mixed_precision: the PPO update under bf16 autocast (default: where the CPU multiplies bf16 natively).
-        pushes: random pushes on the cube while training.
-        threads: torch and MuJoCo threads (``--threads``).
-        checkpoint_minutes: training wall time between checkpoints, min.
-        eval_minutes: training wall time between quick evaluations (the learning curve), min.
-        eval_envs, eval_steps: a quick evaluation's envs and control steps.
-        final_eval_envs, final_eval_steps: the manifest's score, the paper's protocol (100 x 500).
-        task: the task trained on (:func:`expert_task`).
-    """
-
-    num_envs: int = 512
-    steps_per_env: int = 24
-    # [512, 256, 128] (the prototype's) made the PPO update 4x slower on 2 cores for no gain seen.
-    actor_hidden: tuple[int, ...] = (256, 128)
-    critic_hidden: tuple[int, ...] = (256, 128)
-    init_std: float = 0.5
-    learning_rate: float = 1e-3
-    desired_kl: float = 0.01
-    epochs: int = 5
-    mini_batches: int = 4
-    gamma: float = 0.99
-    lam: float = 0.95
-    entropy_coef: float = 0.0
-    # rsl-rl's bf16 autocast of the PPO update, on where the CPU multiplies bf16 in hardware: the update is a
-    # third of a training job's time and runs faster in bf16, and the recipe still meets the bar with it
-    # (docs/experts.md, "The bf16 PPO update")
-    mixed_precision: bool = field(default_factory=native_bf16)
-    pushes: bool = True
-    threads: int = 2
-    checkpoint_minutes: float = 3.0
-    eval_minutes: float = 1.5
-    eval_envs: int = 64  # quick evaluations for the learning curve and --stop-at
-    # one whole 20 s episode: gaits slow down late in an episode, so the first 10 s read up to 2.6 deg/s
-    # above the final score (008: 13.55 in 10 s, 10.95 in 25 s) and stopped runs below the bar
-    eval_steps: int = 400
-    final_eval_envs: int = 100  # the paper's protocol, for the manifest's score
-    final_eval_steps: int = 500
-    task: TaskConfig = field(default_factory=expert_task)
-
-    def __post_init__(self):
-        """One-line ValueErrors; the fields the CLI sets (--envs, --threads) are named by their flags."""
-        if self.num_envs < 1:
-            raise ValueError(f"{COUNTS_RULE}, got envs {self.num_envs}")
-        if self.threads < 1:
-            raise ValueError(f"{SEED_RULE}, got threads {self.threads}")
-        v = vars(self)
-        bad = [f"{name} must be >= {low}, got {v[name]}" for name, low in (
-            ("steps_per_env", 1), ("epochs", 1), ("mini_batches", 1), ("eval_envs", 1), ("final_eval_envs", 1),
-            ("eval_steps", 4), ("final_eval_steps", 4),  # the metric needs more than 3 steps
-            ("entropy_coef", 0), ("checkpoint_minutes", 0), ("eval_minutes", 0)) if not v[name] >= low]
-        bad += [f"{name} must be > 0, got {v[name]}" for name in ("init_std", "learning_rate", "desired_kl")
-                if not v[name] > 0]
-        bad += [f"{name} must be in [0, 1], got {v[name]}" for name in ("gamma", "lam")
-                if not 0 <= v[name] <= 1]
-        bad += [f"{name} must be a non-empty list of layer sizes >= 1, got {v[name]!r}"
-                for name in ("actor_hidden", "critic_hidden") if not v[name] or min(v[name]) < 1]
-        if bad:
-            raise ValueError(f"ExpertConfig: {'; '.join(bad)}")
-
-    def rsl_rl(self) -> dict:
-        """The ``OnPolicyRunner`` config of these settings.
-
-        Returns:
-            rsl-rl's runner dict (PPO with an adaptive schedule, MLP actor and critic with observation
-            normalisation, a Gaussian action distribution), a fresh copy: the runner mutates what it is given.
-        """
-        return copy.deepcopy({
-            "num_steps_per_env": self.steps_per_env,
-            "save_interval": 10**9,  # checkpoints are ours (atomic, by wall time)
-            "obs_groups": {"actor": ["policy"], "critic": ["policy", "critic"]},
-            "check_for_nan": True,
-            "algorithm": {"class_name": "PPO", "learning_rate": self.learning_rate, "schedule": "adaptive",
-                          "desired_kl": self.desired_kl, "num_learning_epochs": self.epochs,
-                          "num_mini_batches": self.mini_batches, "gamma": self.gamma, "lam": self.lam,
-                          "entropy_coef": self.entropy_coef, "use_mixed_precision": self.mixed_precision,
-                          "clip_param": 0.2, "value_loss_coef": 1.0,
-                          "max_grad_norm": 1.0},
-            "actor": {"class_name": "MLPModel", "hidden_dims": list(self.actor_hidden), "activation": "elu",
-                      "obs_normalization": True,
-                      "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": self.init_std}},
-            "critic": {"class_name": "MLPModel", "hidden_dims": list(self.critic_hidden), "activation": "elu",
-                       "obs_normalization": True},
-        })
-
-
-def changed_training(settings: dict) -> dict:
-    """The learning settings that differ from the defaults: part of a run's identity, so that a run is
-    resumed under the settings it began with, and shown in its curve's label.
-
-    Args:
-        settings: an ``ExpertConfig``'s fields (``vars(config)``) or a manifest's ``config``.
-
-    Returns:
-        ``{name: value}`` of the ``TRAINING_SETTINGS`` in ``settings`` that differ from ``ExpertConfig``'s
-        defaults (empty on the defaults).
-    """
-    defaults = {f.name: f.default for f in fields(ExpertConfig)}
-    return {name: settings[name] for name in TRAINING_SETTINGS if name in settings and settings[name] != defaults[name]}
-
-
-def scaled_reward(config: ExpertConfig, scales: dict[str, float]) -> ExpertConfig:
-    """``config`` with some terms of its task's reward multiplied (``expert train --reward-scale``).
-
-    A run fast enough for the bar that drops the cube too often goes on whole from its own
-    ``policy.pt`` with ``{"drop": 3}`` (docs/experts.md, "A run that drops the cube"). The reward is
-    part of a run's identity, so a run resumes only under the scales it began with.
-
-    Args:
-        config: the training's settings (left unchanged).
-        scales: ``{term: factor}``; a term is a field of :class:`RewardWeights` (a weight, or one of the
-            bounds ``yaw_rate_clip`` in rad/s and ``cube_linvel_cap`` in m/s on |v|_1), a factor a
-            finite number > 0.
-
-    Returns:
-        A copy of ``config`` whose ``task.reward`` has each named term multiplied by its factor.
-
-    Raises:
-        ExpertError: a term that is not a reward field, or a factor that is not finite and > 0 (one line).
-    """
-    weights = config.task.reward
-    terms = sorted(f.name for f in fields(weights))
-    for term, factor in scales.items():
-        if term not in terms or not 0 < factor < math.inf:
-            raise ExpertError(f"--reward-scale {term}={factor:g}: want TERM=FACTOR with TERM one of "
-                              f"{', '.join(terms)} and FACTOR a finite number > 0")
-    reward = replace(weights, **{term: getattr(weights, term) * factor for term, factor in scales.items()})
-    return replace(config, task=replace(config.task, reward=reward))
-
-
 def _commit() -> str | None:
     try:
         out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, timeout=5,
@@ -241,96 +69,6 @@ def _commit() -> str | None:
 
 def _write_json(path: Path, data: dict) -> None:
     write_atomic(path, json.dumps(data, indent=1) + "\n")
-
-
-class _Deadline(Exception):
-    """Raised from the iteration hook to end ``learn()`` when the wall-time budget is spent."""
-
-
-class TrainingPaused(KeyboardInterrupt):
-    """SIGINT or SIGTERM stopped a training at the end of an iteration, after checkpointing it.
-
-    A ``KeyboardInterrupt``, so it passes the farm's per-seed ``except Exception`` and stops the farm.
-    """
-
-
-@contextlib.contextmanager
-def _stop_requests():
-    """Within: SIGINT/SIGTERM only append to the yielded list (the hook checkpoints and stops at the end
-    of the iteration, so a pause loses one iteration, not a checkpoint interval); a second signal
-    acts as usual at once. Signals the process ignores (SIGINT in a background job) stay ignored."""
-    requested: list[int] = []
-    if threading.current_thread() is not threading.main_thread():
-        yield requested
-        return
-    previous = {}
-
-    def request(signum, frame):
-        requested.append(signum)
-        signal.signal(signum, previous[signum])
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        if signal.getsignal(signum) is not signal.SIG_IGN:
-            previous[signum] = signal.signal(signum, request)
-    try:
-        yield requested
-    finally:
-        for signum, handler in previous.items():
-            signal.signal(signum, handler)
-
-
-def load_checkpoint(path: Path) -> dict:
-    """A ``checkpoint.pt`` read with ``torch.load(weights_only=True)``: tensors, numbers, strings and plain
-    containers only. rsl-rl's own ``runner.load`` unpickles with ``weights_only=False``, where a crafted
-    file runs code; this reader refuses anything but data, in one line, before any of it is used.
-
-    Args:
-        path: the run's ``checkpoint.pt`` (rsl-rl's save: state dicts, ``iter``, ``infos``).
-
-    Returns:
-        The checkpoint's dict: ``actor_state_dict``, ``critic_state_dict``, ``optimizer_state_dict``,
-        ``iter``, ``infos`` (our run state: identity, counters, curve, random states).
-
-    Raises:
-        ExpertError: the file asks to build a Python object, cannot be read, or holds no rsl-rl state dicts.
-    """
-    try:
-        loaded = torch.load(path, weights_only=True, map_location="cpu")
-    except pickle.UnpicklingError as e:  # weights_only's refusal: the file names a Python object to build
-        named = re.search(r"GLOBAL (\S+)", str(e))
-        what = f"the Python object {named.group(1)}" if named else "a Python object"
-        raise ExpertError(f"{path} is not a plain checkpoint: it asks to build {what} (only tensors, numbers and "
-                          "plain containers are read); refused, nothing was loaded") from None
-    except (RuntimeError, OSError, EOFError, ValueError) as e:
-        raise ExpertError(f"{path} cannot be read (truncated, or not an expert checkpoint): "
-                          f"{(str(e).splitlines() or [type(e).__name__])[0] or type(e).__name__}") from None
-    if not isinstance(loaded, dict) or not {"actor_state_dict", "critic_state_dict", "optimizer_state_dict",
-                                            "iter", "infos"} <= set(loaded):
-        raise ExpertError(f"{path} is not an expert checkpoint (no rsl-rl state dicts in it)")
-    return loaded
-
-
-class _HookedRunner(OnPolicyRunner):
-    """rsl-rl's runner, its periodic ``save()`` (every iteration here) calling our between-iteration work
-    (``ExpertTraining.on_iteration``); ``write_checkpoint`` is rsl-rl's own save."""
-
-    hook = None
-
-    def save(self, path: str, infos: dict | None = None) -> None:  # learn()'s periodic and final save
-        self.hook()
-
-    def write_checkpoint(self, path: str, infos: dict) -> None:
-        super().save(path, infos)
-
-    def load_safely(self, path: Path, load_cfg: dict | None = None) -> dict:
-        """rsl-rl's ``load`` fed a checkpoint read by :func:`load_checkpoint` (never unpickled by rsl-rl)."""
-        loaded = load_checkpoint(path)
-        try:
-            if self.alg.load(loaded, load_cfg, strict=True):
-                self.current_learning_iteration = loaded["iter"]
-        except (RuntimeError, ValueError, KeyError) as e:  # another network's shapes, a partial state dict
-            raise ExpertError(f"{path} does not fit this run's networks: {str(e).splitlines()[0]}") from None
-        return loaded["infos"]
 
 
 class ExpertTraining:
@@ -382,7 +120,7 @@ class ExpertTraining:
             cfg["save_interval"] = 1  # on_iteration runs after every iteration and decides what to do
             self.log = open(self.out / "train.log", "a")
             with contextlib.redirect_stdout(self.log):  # rsl-rl prints the networks and a report per iteration
-                self.runner = _HookedRunner(self.env, cfg, log_dir=str(self.out / "tb"), device="cpu")
+                self.runner = HookedRunner(self.env, cfg, log_dir=str(self.out / "tb"), device="cpu")
         except BaseException:
             self.close()
             raise
@@ -471,9 +209,9 @@ class ExpertTraining:
                         desc=f"expert {self.hand.id} seed {self.seed}", disable=None if self.progress else True)
         try:
             if self.state["iteration"] < iterations and not self._out_of_time() and not self.reached_stop():
-                with contextlib.redirect_stdout(self.log), _stop_requests() as self.stop_requests:
+                with contextlib.redirect_stdout(self.log), pause_on_signals() as self.stop_requests:
                     self.runner.learn(iterations - self.state["iteration"])
-        except _Deadline:
+        except Deadline:
             pass
         finally:
             self.bar.close()
@@ -540,7 +278,7 @@ class ExpertTraining:
         if time.monotonic() - self.clock["checkpoint"] >= config.checkpoint_minutes * 60 or stop:
             self.save()
         if stop:
-            raise _Deadline
+            raise Deadline
         if self.stop_requests:
             self.save()
             raise TrainingPaused(f"expert {self.hand.id} seed {self.seed} paused after iteration {done} "

@@ -23,7 +23,7 @@ from lerobot.motors.dynamixel.tables import (
 )
 
 from lerobot_get.hands import Hand
-from lerobot_get.hands.spec import JOINT_LIMIT_RAD
+from lerobot_get.hands.checks import JOINT_LIMIT_RAD
 
 LEAP_MOTOR = "xc330-m288"
 LEAP_MODEL_NUMBER = 1240

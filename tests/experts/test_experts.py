@@ -377,11 +377,12 @@ def test_a_crafted_pickle_as_policy_pt_is_refused_and_runs_nothing(tmp_path):
 def test_expert_train_scales_the_reward_continues_a_run_whole_and_ships_it_past_the_bar(
         tmp_path, capsys, monkeypatch, cached_grasps):
     """The drop-penalty fine-tune: a run goes on from its own policy.pt under a scaled reward, shipped if it passes."""
+    import lerobot_get.experts.config as config_module
     import lerobot_get.experts.train as train_module
 
     cached_grasps("139")
     tiny = make_dataclass("TinyExpertConfig", [(k, type(v), v) for k, v in TINY.items()], bases=(ExpertConfig,))
-    monkeypatch.setattr(train_module, "ExpertConfig", tiny)  # the CLI's config, on tiny settings
+    monkeypatch.setattr(config_module, "ExpertConfig", tiny)  # the CLI's config, on tiny settings
     first, steady, ship = tmp_path / "first", tmp_path / "steady", tmp_path / "ship"
     flags = ["expert", "train", "--hand", "139", "--envs", "16", "--threads", "1", "--iterations", "1", "--json"]
     assert main([*flags, "--out", str(first)]) == 0

@@ -14,10 +14,10 @@ from torch import nn
 
 from lerobot_get.conventions import SLOTS, slot_index
 from lerobot_get.hands import Hand, HandError, get_hand, hand_code, hand_codes
+from lerobot_get.hands.base import MOTOR_IDS
 from lerobot_get.hands.family import LAST_ID
 from lerobot_get.hands.graph import embodiment_graph, joint_features
 from lerobot_get.hands.kinematics import rpy_matrix
-from lerobot_get.hands.spec import MOTOR_IDS
 
 PALM = SLOTS  # the parent "slot" of palm-mounted joints
 
