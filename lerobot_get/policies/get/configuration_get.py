@@ -42,6 +42,8 @@ class InverseSqrtWithWarmupSchedulerConfig(LRSchedulerConfig):
     num_warmup_steps: int | None = None  # overrides warmup_fraction when set
 
     def build(self, optimizer: Optimizer, num_training_steps: int) -> LambdaLR:
+        """Args: the optimiser and the run's total optimiser steps. Returns: the ``LambdaLR`` schedule
+        (factor (step + 1) / warm-up, then sqrt(warm-up / (step + 1)))."""
         warmup = self.num_warmup_steps or max(1, round(self.warmup_fraction * num_training_steps))
 
         def factor(step: int) -> float:
@@ -55,7 +57,13 @@ class InverseSqrtWithWarmupSchedulerConfig(LRSchedulerConfig):
 @PreTrainedConfig.register_subclass("get")
 @dataclass
 class GETConfig(PreTrainedConfig):
-    """One token per joint slot; the transformer's attention is biased by the hand's graph."""
+    """One token per joint slot; the transformer's attention is biased by the hand's graph.
+
+    The fields are ``--policy.*`` flags (comments below give units); ``preset`` fills the unset sizes.
+    ``__post_init__`` resolves ``use_amp`` and raises ValueError, naming the flag, on an unknown preset,
+    ``dim_model`` not divisible by ``n_heads``, ``history`` < 1, a dropout outside [0, 1), a negative
+    ``state_noise`` or weight decay, or ``fk_loss_unit_m`` <= 0.
+    """
 
     preset: str = "paper"               # "paper" or "small": the sizes below when left unset
     dim_model: int | None = None
@@ -119,40 +127,56 @@ class GETConfig(PreTrainedConfig):
                              f"{self.fk_loss_unit_m}")
 
     def variant(self) -> str:
+        """Returns: the :data:`ABLATIONS` row these four flags make (``"GET"``, ``"ET+SL"``, ...) or ``"custom"``."""
         flags = {k: getattr(self, k) for k in ABLATIONS["GET"]}
         return next((name for name, f in ABLATIONS.items() if f == flags), "custom")
 
     def validate_features(self) -> None:
+        """Raises: ValueError if the input features lack a demo-schema key or the output lacks ``action``."""
         missing = [k for k in STATE_KEYS if k not in self.input_features]
         if missing or "action" not in self.output_features:
             raise ValueError(f"GET needs the lerobot_get demo schema; missing input features {missing}"
                              + ("" if "action" in self.output_features else " and the 'action' output"))
 
     def get_optimizer_preset(self) -> AdamConfig:
+        """Returns: Adam with the ``optimizer_*`` fields (GET-Zero: lr 1.5e-4, betas (0.9, 0.98))."""
         return AdamConfig(lr=self.optimizer_lr, betas=self.optimizer_betas, weight_decay=self.optimizer_weight_decay,
                           grad_clip_norm=self.optimizer_grad_clip_norm)
 
     def get_scheduler_preset(self) -> InverseSqrtWithWarmupSchedulerConfig:
+        """Returns: GET-Zero's inverse-sqrt schedule after ``warmup_fraction`` of linear warm-up."""
         return InverseSqrtWithWarmupSchedulerConfig(warmup_fraction=self.warmup_fraction)
 
     @property
     def observation_delta_indices(self) -> None:
+        """None: LeRobot's loader gives single frames."""
         # single frames from LeRobot's loader; GETPolicy gathers their history windows in memory
         # (lerobot_get.datasets.history), 25x cheaper a sample than LeRobot's per-sample window query
         return None
 
     @property
     def action_delta_indices(self) -> None:
+        """None: one action per frame (no chunks)."""
         return None
 
     @property
     def reward_delta_indices(self) -> None:
+        """None: no reward input."""
         return None
 
 
 def demo_schema_config(preset: str = "paper", device: str = "cpu", **overrides) -> GETConfig:
     """A ``GETConfig`` whose features are the lerobot_get demo schema (what ``lerobot-train`` fills in from a
-    demo dataset), for building a policy without one; ``overrides`` are any other config fields."""
+    demo dataset), for building a policy without one.
+
+    Args:
+        preset: ``"paper"`` or ``"small"``.
+        device: torch device of the policy.
+        overrides: any other ``GETConfig`` fields.
+
+    Returns:
+        The config (not pushed to the Hub).
+    """
     return GETConfig(preset=preset, device=device, push_to_hub=False,
                      input_features={k: PolicyFeature(FeatureType.STATE, s) for k, s in OBSERVATION_FEATURES.items()},
                      output_features={ACTION: PolicyFeature(FeatureType.ACTION, ACTION_SHAPE)}, **overrides)

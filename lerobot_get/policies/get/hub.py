@@ -19,6 +19,12 @@ ALLOW = ["*.safetensors", "*.json", "*.yaml", "*.md"]
 def load_policy(checkpoint: str | Path):
     """The GETPolicy of a ``pretrained_model`` folder or a Hub repo id (what ``from_pretrained`` takes).
 
+    Args:
+        checkpoint: the folder (``config.json``, ``model.safetensors``, the processors) or a repo id.
+
+    Returns:
+        The loaded :class:`~lerobot_get.policies.get.modeling_get.GETPolicy`.
+
     Raises:
         LerobotGetError: one line naming the checkpoint, for anything that keeps it from loading: a
             missing file, a ``config.json`` of another policy type or with fields of the wrong type, a
@@ -49,7 +55,19 @@ def load_policy(checkpoint: str | Path):
 def push_policy(folder: str | Path, repo_id: str, private: bool = False) -> str:
     """Upload a GET checkpoint folder (config, weights, processors, its ``README.md`` model card) as
     the model repo ``repo_id``; ``--policy.path=<repo_id>`` then loads it anywhere. The folder must
-    load as a GETPolicy first, so a broken one is never published. Returns the repo's URL."""
+    load as a GETPolicy first, so a broken one is never published.
+
+    Args:
+        folder: the ``pretrained_model`` folder, with its ``README.md``.
+        repo_id: the Hub model repo (created if missing).
+        private: create it private.
+
+    Returns:
+        The repo's URL.
+
+    Raises:
+        LerobotGetError: a required file or the model card is missing, or the folder does not load.
+    """
     folder = Path(folder)
     missing = [name for name in REQUIRED if not (folder / name).is_file()]
     if missing:

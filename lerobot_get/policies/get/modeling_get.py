@@ -1,9 +1,8 @@
 """GETPolicy: one token per joint, attention biased by the hand's graph, a forward-kinematics head.
 
-``GraphAttentionBias`` is the structural idea (GET-Zero Sec. III-B, after Graphormer): every layer
-and head adds a learned scalar per shortest-path distance, per parent distance and per child
-distance to its attention logits. ``GETModel`` is tensors in, tensors out; ``GETPolicy`` wraps it for
-LeRobot: it tokenises the demo schema, keeps each env's history, computes the losses.
+``GETModel`` is tensors in, tensors out; ``GETPolicy`` wraps it for LeRobot: it tokenises the demo
+schema, keeps each env's history, computes the losses. The graph bias (GET-Zero Sec. III-B) is
+:class:`~lerobot_get.policies.get.structure.GraphAttentionBias`, beside the hand tensors it reads.
 """
 
 import copy
@@ -18,63 +17,13 @@ from torch import Tensor, nn
 from lerobot_get.conventions import SLOTS
 from lerobot_get.datasets.history import HISTORY_KEYS, HistoryWindows
 from lerobot_get.policies.get.configuration_get import GETConfig
-from lerobot_get.policies.get.structure import HandBank, joint_positions
+from lerobot_get.policies.get.structure import FIXED_FEATURES, GraphAttentionBias, HandBank, joint_positions, tokens
 
-FIXED_FEATURES = 6  # joint origin xyz + rpy w.r.t. the parent link
 FEATURE_DESCRIPTIONS = {"observation.state": "joint angles (rad), 16 motor-id slots",
                         "observation.pd_target": "PD targets (rad)", "observation.phase": "sin, cos of the 2 s clock",
                         "observation.joint_mask": "1 where the hand has the motor",
                         "observation.hand_index": "which hand (GET-Zero id or user-hand code)",
                         "action": "delta PD target per motor, in [-1, 1]"}
-
-
-class GraphAttentionBias(nn.Module):
-    """(B, N, N) structure matrices -> one float attention mask per layer, heads-major (heads|1, B, N|1, N).
-
-    Tables have one column per (layer, head); index 0 is padding (no bias): SPD is shifted by one
-    (0 = padding, 1 = self), parent / child distance 0 means "not an ancestor / descendant".
-    Padded keys get -inf so they never change a real token's output. Heads come first so that a
-    layer's (heads * B) attention matrices are one batch of views (EncoderLayer).
-    """
-
-    def __init__(self, n_layers: int, n_heads: int, spatial: bool, parent_child: bool, init_std: float):
-        super().__init__()
-        self.n_layers, self.n_heads = n_layers, n_heads
-        width = n_layers * n_heads
-
-        def table(rows: int) -> nn.Embedding:
-            emb = nn.Embedding(rows, width, padding_idx=0)
-            nn.init.normal_(emb.weight, std=init_std)
-            with torch.no_grad():
-                emb.weight[0].zero_()
-            return emb
-
-        self.spd = table(SLOTS + 1) if spatial else None
-        self.parent = table(SLOTS) if parent_child else None
-        self.child = table(SLOTS) if parent_child else None
-
-    def forward(self, spd: Tensor, parent_distance: Tensor, child_distance: Tensor, key_mask: Tensor) -> list[Tensor]:
-        # A batch holds few distinct hands (<= 44 train hands in 256 samples): look the tables up once
-        # per hand and index the result, which also makes the backward pass a small index_add.
-        structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1),
-                               key_mask.long()], 1)
-        hands, inverse = torch.unique(structure, dim=0, return_inverse=True)
-        first = torch.full((len(hands),), len(inverse), device=inverse.device).scatter_reduce(
-            0, inverse, torch.arange(len(inverse), device=inverse.device), "amin")
-        spd, parent_distance, child_distance, key_mask = (
-            t[first] for t in (spd, parent_distance, child_distance, key_mask))
-        u, n = key_mask.shape
-        padding = torch.zeros(1, u, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(
-            ~key_mask[None, :, None], float("-inf"))
-        if self.spd is None and self.parent is None:
-            return [padding.index_select(1, inverse)] * self.n_layers
-        bias = 0
-        if self.spd is not None:
-            bias = bias + self.spd((spd + 1).clamp(min=0))
-        if self.parent is not None:
-            bias = bias + self.parent(parent_distance) + self.child(child_distance)
-        bias = bias.view(u, n, n, self.n_layers, self.n_heads).permute(3, 4, 0, 1, 2)  # (L, H, U, N, N)
-        return [layer.index_select(1, inverse) for layer in (bias + padding).unbind(0)]
 
 
 def _cpu_keep_scale(x: Tensor, p: float) -> Tensor:
@@ -98,7 +47,8 @@ class Dropout(nn.Dropout):
     (:func:`_cpu_keep_scale`); other devices use torch's own kernel."""
 
     def forward(self, x: Tensor) -> Tensor:
-        """x (any shape) -> x with elements dropped with probability ``p`` and the rest scaled, in training."""
+        """Args: x, any shape. Returns: x's shape; in training, elements dropped with probability ``p``,
+        the rest scaled by 1 / P(keep); x itself in eval mode or with ``p`` 0."""
         if not self.training or self.p == 0:
             return x
         if x.device.type != "cpu":
@@ -113,6 +63,10 @@ class EncoderLayer(nn.Module):
     (T, d) tokens; only attention sees the (B, N) layout, heads-major: q, k and v are scattered once
     into a (3 heads, B * N, head dim) tensor, so every head of every sample is one batched matmul on
     views, with the float mask (bias + padding) added in the same call (``baddbmm``).
+
+    Args:
+        dim, heads, feedforward: the token width d, attention heads (d divisible by them), feed-forward width.
+        dropout: the dropout probability after attention, in attention and in the feed-forward block.
     """
 
     def __init__(self, dim: int, heads: int, feedforward: int, dropout: float):
@@ -147,13 +101,28 @@ class EncoderLayer(nn.Module):
         return attended.transpose(0, 1).reshape(t, h * c)
 
     def forward(self, x: Tensor, attn_mask: Tensor, slots: Tensor) -> Tensor:
-        """x (T, d) packed tokens; attn_mask (heads|1, B, N|1, N); slots (T,) index of each token in B*N."""
+        """One layer on packed tokens.
+
+        Args:
+            x: (T, d) packed tokens, T the joints of all B hands.
+            attn_mask: (heads|1, B, N|1, N) float mask added to the logits (:class:`GraphAttentionBias`).
+            slots: (T,) int index of each token in B * N.
+
+        Returns:
+            (T, d) the tokens after attention and feed-forward, each with its residual.
+        """
         x = x + self.drop(self.out(self.attend(self.qkv(self.norm_attention(x)), attn_mask, slots)))
         return x + self.drop(self.feedforward(self.norm_feedforward(x)))
 
 
 class GETModel(nn.Module):
-    """Tokens (B, N, F) + the hands' structure -> per-token action (B, N) and joint position (B, N, 3)."""
+    """Tokens (B, N, F) + the hands' structure -> per-token action (B, N) and joint position (B, N, 3);
+    N is the 16 motor-id slots, F = 4 * history + 6 (:func:`~lerobot_get.policies.get.structure.tokens`).
+
+    Args:
+        config: sizes (``dim_model``, ``n_layers``, ``n_heads``, ``dim_feedforward``, ``history``), dropouts,
+            ablation flags (``spatial_bias``, ``parent_child_bias``, ``self_model``, ``dfs_encoding``).
+    """
 
     def __init__(self, config: GETConfig):
         super().__init__()
@@ -179,6 +148,10 @@ class GETModel(nn.Module):
             mask: (B, N) bool, the joints each hand has.
             spd, parent_distance, child_distance: (B, N, N) int graph matrices.
             dfs_position: (B, N) int position of each joint in the DFS order.
+
+        Returns:
+            ``mask``; ``slots`` (T,) the index in B * N of each present joint; ``dfs`` (T, d) DFS embeddings
+            or None; ``attn_masks``, one float mask per layer (:meth:`GraphAttentionBias.forward`).
         """
         slots = mask.reshape(-1).nonzero()[:, 0]
         dfs = self.dfs_embedding(dfs_position.reshape(-1)[slots]) if self.dfs_embedding is not None else None
@@ -186,7 +159,16 @@ class GETModel(nn.Module):
                 "attn_masks": self.attention_bias(spd, parent_distance, child_distance, mask)}
 
     def encode(self, tokens: Tensor, structure: dict) -> tuple[Tensor, Tensor | None]:
-        """Tokens (B, N, F) -> action (B, N) and joint position (B, N, 3), zero on absent joints."""
+        """The encoder and heads on a batch whose structure :meth:`structure` computed.
+
+        Args:
+            tokens: (B, N, F) float tokens.
+            structure: :meth:`structure`'s dict for the same B hands.
+
+        Returns:
+            (B, N) action in [-1, 1] units (delta PD target per slot) and (B, N, 3) joint positions in the
+            palm frame (m; None without the self-model head), both fp32 and zero on absent joints.
+        """
         mask, slots = structure["mask"], structure["slots"]
         b, n = mask.shape
         x = self.embed(self.token_norm(tokens.reshape(b * n, -1).index_select(0, slots)))
@@ -206,20 +188,8 @@ class GETModel(nn.Module):
 
     def forward(self, tokens: Tensor, mask: Tensor, spd: Tensor, parent_distance: Tensor, child_distance: Tensor,
                 dfs_position: Tensor) -> tuple[Tensor, Tensor | None]:
+        """:meth:`encode` of ``tokens`` (B, N, F) with the structure of :meth:`structure`'s arguments."""
         return self.encode(tokens, self.structure(mask, spd, parent_distance, child_distance, dfs_position))
-
-
-def tokens(rows: dict[str, Tensor], state: Tensor, pd_target: Tensor, phase: Tensor) -> Tensor:
-    """GET-Zero's tokens (B, 16, 4H+6): [phase sin (H), phase cos (H), joint angle normalised to
-    [-1, 1] by the limits (H), PD target in rad (H), origin xyz + rpy]; history inputs are (B, H, ...)."""
-    mask = rows["mask"][:, None]
-    span = (rows["upper"] - rows["lower"])[:, None]
-    q = torch.where(mask, 2 * (state - rows["lower"][:, None]) / span - 1, 0.0)
-    target = torch.where(mask, pd_target, 0.0)
-    b, h = state.shape[:2]
-    sin, cos = (phase[..., i][:, :, None].expand(b, h, SLOTS) for i in (0, 1))
-    variable = torch.cat([sin, cos, q, target], 1).transpose(1, 2)  # (B, 16, 4H), feature-major per token
-    return torch.cat([variable, rows["features"]], -1)
 
 
 def _last_codes(hand_index: Tensor) -> Tensor:
@@ -227,6 +197,20 @@ def _last_codes(hand_index: Tensor) -> Tensor:
 
 
 class GETPolicy(PreTrainedPolicy):
+    """LeRobot's ``--policy.type=get``: :class:`GETModel` on the demo schema, with each env's history.
+
+    Training (``forward``) takes single frames with their dataset ``index`` (history windows gathered in
+    memory) or (B, H, ...) windows; acting (``select_action``) takes one frame per env and keeps the last
+    ``history`` frames itself. Inputs: ``observation.state`` and ``observation.pd_target`` (B, 16) rad,
+    ``observation.phase`` (B, 2), ``observation.hand_index`` (B, 1) hand codes; output (B, 16) delta PD
+    targets in [-1, 1] (:data:`FEATURE_DESCRIPTIONS`).
+
+    Args:
+        config: the :class:`GETConfig` (its ``hands`` gains the dataset's non-family hands).
+        dataset_meta: LeRobot's dataset metadata (``lerobot-train`` passes it); with a local ``root`` the
+            policy loads that dataset's frames for history windows and its user hands.
+    """
+
     config_class = GETConfig
     name = "get"
 
@@ -254,14 +238,16 @@ class GETPolicy(PreTrainedPolicy):
         self.reset()
 
     def get_optim_params(self) -> dict:
+        """Returns: every parameter, one group (LeRobot builds the optimiser preset on it)."""
         return self.parameters()
 
     def reset(self) -> None:
+        """Forget every env's history (LeRobot calls it at an episode's start)."""
         self._history: dict[str, Tensor] | None = None
         self._flush: list[int] = []
 
     def reset_envs(self, envs) -> None:
-        """New episodes in some envs of the batch: their history restarts from their next frame."""
+        """New episodes in ``envs`` (indices into the batch): their history restarts from their next frame."""
         self._flush.extend(int(e) for e in envs)
 
     def _inference_key(self) -> tuple | None:
@@ -324,6 +310,16 @@ class GETPolicy(PreTrainedPolicy):
         return action, fk, rows
 
     def forward(self, batch: dict[str, Tensor], reduction: str = "mean") -> tuple[Tensor, dict]:
+        """The training loss: action MSE over the hand's joints plus ``fk_loss_weight`` x the FK MSE.
+
+        Args:
+            batch: single frames (B, ...) with their dataset ``index``, or windows (B, H, ...), with
+                ``action`` (B, 16) in [-1, 1].
+            reduction: ``"mean"`` (a scalar) or anything else for the per-sample (B,) loss.
+
+        Returns:
+            The loss; logs ``action_mse`` and, with the self-model, ``fk_mm`` (mean joint position error, mm).
+        """
         history = self._history_batch(batch)
         if self.training and self.config.state_noise > 0:  # the FK target below follows the noisy angles
             state = history["observation.state"]
@@ -370,10 +366,12 @@ class GETPolicy(PreTrainedPolicy):
 
     @torch.no_grad()
     def select_action(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
+        """One frame per env in the demo schema (B, ...) -> (B, 16) delta PD targets in [-1, 1]."""
         return self._predict(self._with_history(batch))[0]
 
     def generate_model_card(self, dataset_repo_id, model_type, license, tags, cfg=None, dataset_meta=None):
-        """LeRobot's card data and context, rendered with the repository's ``model_card.md``."""
+        """LeRobot's card data and context (its arguments: dataset repo id, policy type, license, tags, train
+        config, dataset meta), rendered with the repository's ``model_card.md``. Returns: a ``ModelCard``."""
         from importlib.resources import files
 
         from huggingface_hub import ModelCard, ModelCardData
@@ -395,5 +393,5 @@ class GETPolicy(PreTrainedPolicy):
 
     @torch.no_grad()
     def predict_action_chunk(self, batch: dict[str, Tensor], **kwargs) -> Tensor:
-        """(B, 1, 16): GET acts one step at a time (no chunking)."""
+        """:meth:`select_action` as a chunk of one, (B, 1, 16): GET acts one step at a time."""
         return self.select_action(batch)[:, None]

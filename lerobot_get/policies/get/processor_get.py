@@ -39,7 +39,18 @@ NOT_NORMALISED = ("observation.hand_index", "observation.joint_mask")
 
 
 def schema_frame(hand: Hand, q: np.ndarray, target: np.ndarray, phase: np.ndarray) -> dict[str, torch.Tensor]:
-    """A batch of frames in the demo schema from (B, joints) angles and PD targets and (B, 2) phase."""
+    """A batch of frames in the demo schema for one hand.
+
+    Args:
+        hand: the hand.
+        q: (B, joints) joint angles, rad, in ``hand.joint_names`` order.
+        target: (B, joints) PD targets, rad.
+        phase: (B, 2) sin and cos of the 2 s clock.
+
+    Returns:
+        ``observation.state``, ``observation.pd_target``, ``observation.joint_mask`` (B, 16) in motor-id
+        slots (0 where absent), ``observation.phase`` (B, 2) float32, ``observation.hand_index`` (B, 1).
+    """
     slots, b = slot_index(hand), len(q)
     return {"observation.state": torch.from_numpy(to_slots(q, slots)),
             "observation.pd_target": torch.from_numpy(to_slots(target, slots)),
@@ -57,10 +68,12 @@ class AddBatchDimensionStep(ObservationProcessorStep):
     stays as it is."""
 
     def observation(self, observation: dict) -> dict:
+        """Args: a frame or batch, ``{key: tensor}``. Returns: the same keys, unbatched ones (1, ...)."""
         return {k: v.unsqueeze(0) if isinstance(v, torch.Tensor) and tuple(v.shape) == OBSERVATION_FEATURES.get(k)
                 else v for k, v in observation.items()}
 
     def transform_features(self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]):
+        """Returns: ``features`` unchanged (the step keeps the schema's shapes)."""
         return features
 
 
@@ -70,6 +83,16 @@ class RobotObservationStep(ObservationProcessorStep):
     """A robot's joint angles (no ``observation.pd_target``) -> the demo schema for the attached hand."""
 
     def observation(self, observation: dict) -> dict:
+        """A robot frame: ``observation.state`` the hand's joint angles (rad, its joint order), or the angles
+        then their velocities (rad/s, dropped), batched or not (:meth:`lerobot_get.session.HandSession.observe`).
+
+        Returns:
+            The frame with the demo schema's keys (:func:`schema_frame`) for the attached hand; a frame
+            already in the schema as it is.
+
+        Raises:
+            HandError: a robot frame and no hand attached.
+        """
         if "observation.pd_target" in observation:
             return observation
         session = current_session()
@@ -82,11 +105,13 @@ class RobotObservationStep(ObservationProcessorStep):
         return {**observation, **schema_frame(session.hand, q[None], target[None], phase)}
 
     def reset(self) -> None:
+        """A new episode: the attached hand's session restarts its PD targets and clock."""
         session = current_session()
         if session is not None:
             session.reset()
 
     def transform_features(self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]):
+        """Returns: ``features`` unchanged (the step keeps the schema's shapes)."""
         return features
 
 
@@ -96,6 +121,9 @@ class RobotActionStep(PolicyActionProcessorStep):
     """For an action answering a robot frame: delta action -> the hand's absolute joint targets."""
 
     def action(self, action: torch.Tensor) -> torch.Tensor:
+        """Args: (1, 16) delta action per motor-id slot in [-1, 1]. Returns: (1, joints) absolute joint
+        targets (rad, within the limits) for the robot frame it answers; with none pending, ``action``.
+        Raises: ActionError on a NaN or inf action."""
         session = current_session()
         if session is None or not session.awaiting_action:
             return action
@@ -103,11 +131,21 @@ class RobotActionStep(PolicyActionProcessorStep):
         return torch.from_numpy(target.astype(np.float32))[None]
 
     def transform_features(self, features: dict[PipelineFeatureType, dict[str, PolicyFeature]]):
+        """Returns: ``features`` unchanged (the step keeps the schema's shapes)."""
         return features
 
 
 def make_get_pre_post_processors(config: GETConfig, dataset_stats: dict | None = None):
-    """LeRobot's policy pipelines for GET; the normaliser leaves :data:`NOT_NORMALISED` untouched."""
+    """LeRobot's policy pipelines for GET; the normaliser leaves :data:`NOT_NORMALISED` untouched.
+
+    Args:
+        config: the policy's config (features, normalisation, device).
+        dataset_stats: the dataset's statistics, or None.
+
+    Returns:
+        (preprocessor, postprocessor): rename, batch, :class:`AddBatchDimensionStep`,
+        :class:`RobotObservationStep`, device, normaliser; unnormaliser, CPU, :class:`RobotActionStep`.
+    """
     s = make_default_policy_processor_steps(config, dataset_stats, normalizer_device=config.device)
     features = {k: f for k, f in {**config.input_features, **config.output_features}.items() if k not in NOT_NORMALISED}
     normalize = NormalizerProcessorStep(features=features, norm_map=config.normalization_mapping, stats=dataset_stats,

@@ -3,14 +3,15 @@
 A batch names its hands by ``observation.hand_index`` (:func:`lerobot_get.hands.hand_code`);
 :class:`HandBank` turns codes into rows of stacked tensors: joint mask, joint limits, the graph
 matrices (SPD, parent / child distance), fixed token features (origin xyz + rpy), the DFS position,
-and what forward kinematics needs (parent slot, origin transform, axis).
+and what forward kinematics needs (parent slot, origin transform, axis). :func:`tokens` makes GET's
+input tokens from those rows, :class:`GraphAttentionBias` the attention masks from the graph matrices.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import torch
-from torch import nn
+from torch import Tensor, nn
 
 from lerobot_get.conventions import SLOTS, slot_index
 from lerobot_get.hands import Hand, HandError, get_hand, hand_code, hand_codes
@@ -20,10 +21,21 @@ from lerobot_get.hands.graph import embodiment_graph, joint_features
 from lerobot_get.hands.kinematics import rpy_matrix
 
 PALM = SLOTS  # the parent "slot" of palm-mounted joints
+FIXED_FEATURES = 6  # joint origin xyz + rpy w.r.t. the parent link
 
 
 def hand_tensors(hand: Hand) -> dict[str, torch.Tensor]:
-    """Slot-indexed tensors of one hand; absent slots are zero (SPD -1, parent slot = PALM)."""
+    """Slot-indexed tensors of one hand; absent slots are zero (SPD -1, parent slot = PALM).
+
+    Args:
+        hand: the hand.
+
+    Returns:
+        Per slot (N = 16): ``mask`` (N,) bool; ``spd``, ``parent_distance``, ``child_distance`` (N, N) int;
+        ``lower``, ``upper`` (N,) joint limits (rad; 0 and 1 where absent); ``features`` (N, 6) origin xyz (m)
+        and rpy (rad); ``dfs_position`` (N,) int; ``parent_slot`` (N,) int (PALM for palm-mounted joints);
+        ``origin_rot`` (N, 3, 3), ``origin_pos`` (N, 3) m, ``axis`` (N, 3) unit; ``depth`` (N,) int.
+    """
     slots = slot_index(hand)
     graph = embodiment_graph(hand)
     n = SLOTS
@@ -67,6 +79,9 @@ class HandBank(nn.Module):
 
     Family hands resolve by id; other hands (user hands) from ``extra_hands`` (spec dicts, e.g. the
     training dataset's) or the local registry of ``lerobot-get hand add``.
+
+    Args:
+        extra_hands: ``{hand id: hand.json dict}`` of non-family hands (``GETConfig.hands``).
     """
 
     def __init__(self, extra_hands: dict[str, dict] | None = None):
@@ -92,6 +107,7 @@ class HandBank(nn.Module):
                         f"in this policy's config, not a user hand here (add it with `lerobot-get hand add`)")
 
     def add(self, hand: Hand) -> None:
+        """Append ``hand``'s :func:`hand_tensors` as a row of every table (a hand already in is skipped)."""
         code = hand_code(hand.id)
         if code in self.rows:
             return
@@ -103,7 +119,17 @@ class HandBank(nn.Module):
         self.rows[code] = len(self.rows)
 
     def forward(self, codes: torch.Tensor) -> dict[str, torch.Tensor]:
-        """Rows (B, ...) for a (B,) tensor of hand codes."""
+        """The hands' rows for a batch of hand codes.
+
+        Args:
+            codes: (B,) hand codes (float or int; rounded).
+
+        Returns:
+            :func:`hand_tensors`'s keys, each stacked (B, ...), on the module's device.
+
+        Raises:
+            HandError: a code that names no known hand.
+        """
         codes_list = codes.round().long().tolist()
         for code in set(codes_list):
             if code not in self.rows:
@@ -126,10 +152,18 @@ def _axis_rotation(axis: torch.Tensor, q: torch.Tensor) -> torch.Tensor:
 
 
 def joint_positions(rows: dict[str, torch.Tensor], q: torch.Tensor) -> torch.Tensor:
-    """(B, 16, 3): each present joint's frame origin in the palm frame (m) for angles q (B, 16, rad).
+    """Forward kinematics of a batch of hands: each present joint's frame origin in the palm frame.
 
     Every slot is updated from its parent's frame once per chain level, so after max-depth + 1
-    sweeps each frame is exact, for any mix of hands in the batch."""
+    sweeps each frame is exact, for any mix of hands in the batch.
+
+    Args:
+        rows: :meth:`HandBank.forward`'s rows for the B hands.
+        q: (B, 16) joint angles, rad.
+
+    Returns:
+        (B, 16, 3) joint positions, m, zero on absent joints.
+    """
     b = q.shape[0]
     local_rot = rows["origin_rot"] @ _axis_rotation(rows["axis"], q)
     rot = torch.eye(3, dtype=q.dtype, device=q.device).expand(b, SLOTS + 1, 3, 3).clone()
@@ -146,3 +180,92 @@ def joint_positions(rows: dict[str, torch.Tensor], q: torch.Tensor) -> torch.Ten
         rot = torch.cat([new_rot, rot[:, SLOTS:]], 1)
         pos = torch.cat([new_pos, pos[:, SLOTS:]], 1)
     return pos[:, :SLOTS] * rows["mask"][..., None]
+
+
+def tokens(rows: dict[str, Tensor], state: Tensor, pd_target: Tensor, phase: Tensor) -> Tensor:
+    """GET-Zero's tokens, one per motor-id slot.
+
+    Args:
+        rows: :meth:`HandBank.forward`'s rows for the B hands.
+        state: (B, H, 16) joint angles, rad, the last H frames.
+        pd_target: (B, H, 16) PD targets, rad.
+        phase: (B, H, 2) sin and cos of the 2 s clock.
+
+    Returns:
+        (B, 16, 4H + 6) tokens: [phase sin (H), phase cos (H), joint angle normalised to [-1, 1] by the
+        limits (H), PD target in rad (H), origin xyz (m) + rpy (rad)]; angle and target are 0 on absent joints.
+    """
+    mask = rows["mask"][:, None]
+    span = (rows["upper"] - rows["lower"])[:, None]
+    q = torch.where(mask, 2 * (state - rows["lower"][:, None]) / span - 1, 0.0)
+    target = torch.where(mask, pd_target, 0.0)
+    b, h = state.shape[:2]
+    sin, cos = (phase[..., i][:, :, None].expand(b, h, SLOTS) for i in (0, 1))
+    variable = torch.cat([sin, cos, q, target], 1).transpose(1, 2)  # (B, 16, 4H), feature-major per token
+    return torch.cat([variable, rows["features"]], -1)
+
+
+class GraphAttentionBias(nn.Module):
+    """(B, N, N) structure matrices -> one float attention mask per layer, heads-major (heads|1, B, N|1, N).
+
+    Tables have one column per (layer, head); index 0 is padding (no bias): SPD is shifted by one
+    (0 = padding, 1 = self), parent / child distance 0 means "not an ancestor / descendant".
+    Padded keys get -inf so they never change a real token's output. Heads come first so that a
+    layer's (heads * B) attention matrices are one batch of views (EncoderLayer).
+
+    Args:
+        n_layers, n_heads: the encoder's layers and heads per layer (one bias column each).
+        spatial: learn a bias per shortest-path distance (SE).
+        parent_child: learn a bias per parent and per child distance (PE).
+        init_std: std of the tables' initial normal weights.
+    """
+
+    def __init__(self, n_layers: int, n_heads: int, spatial: bool, parent_child: bool, init_std: float):
+        super().__init__()
+        self.n_layers, self.n_heads = n_layers, n_heads
+        width = n_layers * n_heads
+
+        def table(rows: int) -> nn.Embedding:
+            emb = nn.Embedding(rows, width, padding_idx=0)
+            nn.init.normal_(emb.weight, std=init_std)
+            with torch.no_grad():
+                emb.weight[0].zero_()
+            return emb
+
+        self.spd = table(SLOTS + 1) if spatial else None
+        self.parent = table(SLOTS) if parent_child else None
+        self.child = table(SLOTS) if parent_child else None
+
+    def forward(self, spd: Tensor, parent_distance: Tensor, child_distance: Tensor, key_mask: Tensor) -> list[Tensor]:
+        """The float attention masks of a batch of hands.
+
+        Args:
+            spd: (B, N, N) int shortest-path distances between joints, -1 where either is absent.
+            parent_distance, child_distance: (B, N, N) int hops to an ancestor / descendant, 0 if none.
+            key_mask: (B, N) bool, the joints each hand has.
+
+        Returns:
+            ``n_layers`` float32 masks (heads, B, N, N) of bias + padding (-inf on absent keys), or
+            (1, B, 1, N) padding alone when neither bias is learned.
+        """
+        # A batch holds few distinct hands (<= 44 train hands in 256 samples): look the tables up once
+        # per hand and index the result, which also makes the backward pass a small index_add.
+        structure = torch.cat([spd.flatten(1), parent_distance.flatten(1), child_distance.flatten(1),
+                               key_mask.long()], 1)
+        hands, inverse = torch.unique(structure, dim=0, return_inverse=True)
+        first = torch.full((len(hands),), len(inverse), device=inverse.device).scatter_reduce(
+            0, inverse, torch.arange(len(inverse), device=inverse.device), "amin")
+        spd, parent_distance, child_distance, key_mask = (
+            t[first] for t in (spd, parent_distance, child_distance, key_mask))
+        u, n = key_mask.shape
+        padding = torch.zeros(1, u, 1, n, dtype=torch.float32, device=key_mask.device).masked_fill(
+            ~key_mask[None, :, None], float("-inf"))
+        if self.spd is None and self.parent is None:
+            return [padding.index_select(1, inverse)] * self.n_layers
+        bias = 0
+        if self.spd is not None:
+            bias = bias + self.spd((spd + 1).clamp(min=0))
+        if self.parent is not None:
+            bias = bias + self.parent(parent_distance) + self.child(child_distance)
+        bias = bias.view(u, n, n, self.n_layers, self.n_heads).permute(3, 4, 0, 1, 2)  # (L, H, U, N, N)
+        return [layer.index_select(1, inverse) for layer in (bias + padding).unbind(0)]
