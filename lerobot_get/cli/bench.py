@@ -1,5 +1,5 @@
 """``lerobot-get bench``: the benchmarks of :mod:`lerobot_get.bench` (simulator, GET policy, distillation
-loop); each prints a summary, or its result as one JSON object with ``--json``."""
+loop, the expert's PPO update); each prints a summary, or its result as one JSON object with ``--json``."""
 
 from __future__ import annotations
 
@@ -80,6 +80,24 @@ def cmd_bench_distill(args) -> None:
                   f"x{row['speedup_vs_reference']:.2f} the reference")
 
 
+def cmd_bench_ppo_update(args) -> None:
+    from lerobot_get.bench.ppo_update import bench_ppo_update
+
+    if min(args.rounds, args.iterations, args.threads, args.envs) < 1:
+        raise LerobotGetError(f"--rounds, --iterations, --threads and --envs must be >= 1, got rounds {args.rounds}, "
+                              f"iterations {args.iterations}, threads {args.threads}, envs {args.envs}")
+    with contextlib.redirect_stdout(sys.stderr):  # stdout is the result alone
+        result = bench_ppo_update(args.hand, args.rounds, args.iterations, args.threads, args.envs)
+    if args.json:
+        print(json.dumps(result))
+        return
+    print(f"hand {result['hand']}, {result['envs']} envs, {result['threads']} thread(s); CPU flags "
+          f"{' '.join(result['cpu_flags'])} (native bf16: {result['native_bf16']})")
+    for name, row in result["settings"].items():
+        print(f"  {name}: update {row['update_s']:.3f} s (x{row['update_speedup']:.2f} fp32), "
+              f"iteration {row['iteration_s']:.3f} s")
+
+
 def add_parser(sub) -> None:
     bench = sub.add_parser("bench", help="benchmarks: a summary, or JSON with --json")
     bs = bench.add_subparsers(dest="command", required=True)
@@ -111,3 +129,12 @@ def add_parser(sub) -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--seconds", type=float, default=10.0, help="measuring time per training configuration")
     p.set_defaults(func=cmd_bench_distill)
+
+    p = bs.add_parser("ppo-update", parents=[output],
+                      help="the expert trainer's PPO update and iteration, fp32 vs bf16 autocast, alternating")
+    p.add_argument("--hand", default="056")
+    p.add_argument("--rounds", type=int, default=4)
+    p.add_argument("--iterations", type=int, default=3, help="PPO iterations per setting per round")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--envs", type=int, default=512)
+    p.set_defaults(func=cmd_bench_ppo_update)

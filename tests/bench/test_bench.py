@@ -49,3 +49,17 @@ def test_training_is_timed_in_alternating_rounds_against_the_reference():
     # bf16 is measured only where this CPU multiplies it in hardware (GETConfig turns it off elsewhere)
     assert ("train_samples_per_s_bf16" in row) == native_bf16() and row["precision"] == "fp32"
     assert row["parameters"] == 535504  # the small preset's
+
+
+def test_bench_ppo_update_times_fp32_and_bf16_updates_in_rounds(capsys, cached_grasps):
+    cached_grasps("139")
+    args = ["bench", "ppo-update", "--hand", "139", "--rounds", "2", "--iterations", "1", "--envs", "16", "--json"]
+    assert main(args) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert (result["hand"], result["envs"], result["rounds"], result["native_bf16"]) == ("139", 16, 2, native_bf16())
+    fp32, bf16 = result["settings"]["fp32"], result["settings"]["bf16"]
+    assert fp32["update_speedup"] == 1.0 and 0 < fp32["update_s"] < fp32["iteration_s"]
+    assert 0 < bf16["update_s"] < bf16["iteration_s"]
+    assert bf16["update_speedup"] == pytest.approx(fp32["update_s"] / bf16["update_s"], rel=0.05)  # rounded medians
+    assert main(["bench", "ppo-update", "--rounds", "0"]) == 2  # refused in one line
+    assert "--rounds, --iterations" in capsys.readouterr().err
