@@ -4,7 +4,7 @@ from __future__ import annotations
 
 
 def cmd_policy_push(args) -> None:
-    from lerobot_get.policies.get.hub import push_policy
+    from lerobot_get.policies.hub import push_policy
 
     url = push_policy(args.checkpoint, args.repo_id, private=args.private)
     print(f"pushed {args.checkpoint} to {url} (load it with --policy.path={args.repo_id})")

@@ -20,7 +20,7 @@ class CheckpointPolicy:
     per control step: the hands' frames in the demo schema, stacked; each env keeps its own history."""
 
     def __init__(self, tasks: list[CubeRotation], path: str | Path):
-        from lerobot_get.policies.get.hub import load_policy
+        from lerobot_get.policies.hub import load_policy
 
         self.policy = load_policy(path)
         self.policy.eval()

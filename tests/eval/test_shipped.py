@@ -14,7 +14,7 @@ POLICIES = SHIPPED_EXPERTS.parent / "policies"
 
 
 def test_policy_push_uploads_the_checkpoint_folder_with_its_card(monkeypatch, capsys, tmp_path):
-    from lerobot_get.policies.get import hub
+    from lerobot_get.policies import hub
 
     calls = {}
 
