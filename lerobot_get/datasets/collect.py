@@ -194,6 +194,8 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
             ended = alive[i] & terminated
             lengths[i][ended] = t + 1
             alive[i] &= ~ended
+        if not any(a.any() for a in alive):  # every episode has ended: the steps left would record nothing
+            break
     return [([{k: v[: length[e], e] for k, v in view.items()} for e in range(count)],
              {"yaw": float(yaw[i]), "drops": int(drops[i]), "env_seconds": float(length.sum() / FPS)})
             for i, (view, length, count) in enumerate(zip(views, lengths, episodes, strict=True))]
