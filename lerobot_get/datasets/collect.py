@@ -155,9 +155,10 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
         for i, task in enumerate(tasks):
             actor.reset(i, np.arange(task.num_envs))
     steps = tasks[0].config.episode_steps
+    slots_of = [slot_index(task.hand) for task in tasks]
     views, lengths, alive, yaw, drops = [], [], [], np.zeros(len(tasks)), np.zeros(len(tasks), dtype=int)
-    for task in tasks:
-        n, slots = task.num_envs, slot_index(task.hand)
+    for task, slots in zip(tasks, slots_of, strict=True):
+        n = task.num_envs
         view = {k: v.reshape(steps, n, *v.shape[1:]) for k, v in empty_frames(steps * n).items()}  # (step, env, ...)
         view["observation.joint_mask"][:] = to_slots(np.ones(len(slots)), slots)
         view["observation.hand_index"][:] = hand_code(task.hand.id)
@@ -167,12 +168,11 @@ def rollout_round(tasks: list[CubeRotation], policies: list[ExpertPolicy], seeds
     observations = [task.observation() for task in tasks]
     for t in range(steps):
         labels = [policy(obs) for policy, obs in zip(policies, observations, strict=True)]
-        for task, view, label in zip(tasks, views, labels, strict=True):
+        for task, slots, view, label in zip(tasks, slots_of, views, labels, strict=True):
             if not np.isfinite(label).all():  # a label is recorded even where it is not executed (DAgger)
                 raise ActionError(f"hand {task.hand.id}'s expert gave a NaN or inf action "
                                   f"({int((~np.isfinite(label)).sum())} of {label.size} values): its checkpoint "
                                   "is broken; nothing of this round is written")
-            slots = slot_index(task.hand)
             view["observation.state"][t] = to_slots(task.q, slots)
             view["observation.pd_target"][t] = to_slots(task.target, slots)
             view["observation.phase"][t] = task.phase
@@ -264,14 +264,17 @@ def _collect_group(hands: list[Hand], todo: dict[str, list[int]], experts: dict[
             tasks.append(CubeRotation(hand, grasps, config.num_envs, task_config, seed=config.seed,
                                       threads=config.threads, auto_reset=False))
         policies = [ExpertPolicy.load(experts[h.id], config.num_envs, h) for h in hands]
+        drivers = {}  # the student, loaded once per set of hands driven together (every round, unless resumed)
         for r in sorted({r for h in hands for r in todo[h.id]}):
             members = [i for i, h in enumerate(hands) if r in todo[h.id]]
+            if actor is not None and tuple(members) not in drivers:
+                drivers[tuple(members)] = actor([tasks[i] for i in members])
             count = min(config.num_envs, total - r * config.num_envs)
             bar.set_postfix(hands=f"{hands[members[0]].id}..{hands[members[-1]].id}", round=r)
             t0 = time.perf_counter()
             results = rollout_round([tasks[i] for i in members], [policies[i] for i in members],
                                     [(config.seed, hand_code(hands[i].id), r) for i in members], [count] * len(members),
-                                    config.action_noise, actor([tasks[i] for i in members]) if actor else None)
+                                    config.action_noise, drivers.get(tuple(members)))
             summary["sim_s"] += time.perf_counter() - t0
             for i, (episodes, round_stats) in zip(members, results, strict=True):
                 t1 = time.perf_counter()
