@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from lerobot_get.eval.paper import PAPER
-from lerobot_get.eval.runs import category_scores
+from lerobot_get.eval.runs import FINAL, SELECTION, category_scores
 from lerobot_get.files import write_atomic
 from lerobot_get.hands import SPLITS
 
@@ -41,17 +41,21 @@ def row_summary(runs: dict[int, dict], split: dict[str, list[str]]) -> dict:
 
 
 def write_table(out: Path, name: str, per_run: dict, split: dict, shown: dict, protocol: dict, config: dict,
-                split_set_name: str, command: str, train_s: dict | None = None) -> dict:
-    """``rows`` (see ``row_summary``), ``splits``, ``command``; the raw per-seed scores under ``runs``."""
+                split_set_name: str, command: str, train_s: dict | None = None, selected: dict | None = None) -> dict:
+    """``rows`` (see ``row_summary``), ``splits``, ``command``; the raw per-seed scores under ``runs``.
+    ``selected``: row -> seed -> a run's ``selection.json`` (checkpoints chosen on validation; None: each
+    run's final checkpoint), kept under ``selected`` and drawn as validation curves (``<name>_validation.png``)."""
     table = {"rows": {row: row_summary(runs, shown) for row, runs in per_run.items()}, "splits": split,
              "validation": split.get("validation", []),
-             "selection": "each run's final checkpoint (no round, epoch or setting chosen by score)",
+             "selection": SELECTION if selected else FINAL, "selected": selected,
              "command": command, "scored": shown, "split_set": split_set_name, "protocol": protocol,
              "config": config, "train_s": train_s,
              "runs": {row: {str(seed): r for seed, r in runs.items()} for row, runs in per_run.items()}}
     write_atomic(out / f"{name}.json", json.dumps(table, indent=1))
     write_atomic(out / f"{name}.md", table_markdown(table))
     plot_table(table, out / f"{name}.png")
+    if selected:
+        plot_validation(table, out / f"{name}_validation.png")
     return table
 
 
@@ -78,6 +82,10 @@ def table_markdown(table: dict) -> str:
         lines.append("| GET / best of " + ", ".join(baselines) + " | " + " | ".join(ratios) + " |")
     seeds = max((s["seeds"] for s in rows.values()), default=0)
     protocol = table["protocol"]
+    if table.get("selected"):
+        chosen = "; ".join(f"{row} " + " / ".join(str(s["step"]) for s in by_seed.values())
+                           for row, by_seed in table["selected"].items())
+        lines += ["", f"Checkpoint: {table['selection']}; chosen steps (per seed): {chosen}"]
     lines += ["", f"deg/s (drops/min), mean ± std over {seeds} seed(s); each category the mean over its hands; "
               f"{protocol['envs']} envs x {protocol['steps']} control steps per hand, seed {protocol['seed']}. "
               f"RL experts: the shipped experts, same protocol, hands with an expert only.",
@@ -111,6 +119,33 @@ def plot_table(table: dict, path: Path) -> Path:
     ax.set_title(f"deg/s by category ({table['split_set']} split set, {seeds} seed(s))")
     ax.axhline(0, color="black", linewidth=0.6)
     ax.legend(fontsize=8, ncols=min(len(rows), 4))
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_validation(table: dict, path: Path) -> Path:
+    """Mean validation deg/s of each run's checkpoints against training step (the early-stopping curves),
+    one colour per row, one line per seed, the chosen checkpoint ringed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for i, (row, seeds) in enumerate(table["selected"].items()):
+        for seed, selection in seeds.items():
+            steps = sorted(selection["curve"], key=int)
+            ax.plot([int(s) for s in steps], [selection["curve"][s][0] for s in steps], color=f"C{i}", marker=".",
+                    label=row if seed == min(seeds) else None)
+            ax.plot(int(selection["step"]), selection["curve"][str(selection["step"])][0], "o", mfc="none",
+                    color=f"C{i}", markersize=10)
+    ax.set_xlabel("training step")
+    ax.set_ylabel("validation deg/s (mean of its hands)")
+    ax.set_title(f"choosing each run's checkpoint on {len(table['validation'])} validation hands")
+    ax.axhline(0, color="black", linewidth=0.6)
+    ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)

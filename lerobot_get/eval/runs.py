@@ -303,6 +303,32 @@ def _score_batch(spec: str, hand_ids: list[str], protocol: dict, threads: int, b
     return [result | {"eval_s": seconds, "batch": len(batch)} for result in results]
 
 
+def select_checkpoint(config: ExperimentConfig, folder: Path, validation: list[str],
+                      bar: tqdm | None = None) -> Path:
+    """Early stopping by validation: every checkpoint the run at ``folder`` saved (each ``save_freq``
+    steps) scored on the ``validation`` hands (held out of training), the one with the best mean deg/s
+    chosen, the earlier on a tie. Reads the validation hands only; the curve and the choice go to
+    ``folder/selection.json``. Returns the chosen ``pretrained_model`` folder."""
+    checkpoints = sorted((p for p in (folder / "train" / "checkpoints").iterdir() if p.name.isdigit()),
+                         key=lambda p: int(p.name))
+    curve = {}
+    for checkpoint in checkpoints:
+        model = checkpoint / "pretrained_model"
+        scores = evaluate_hands(f"get:{model}", validation, folder / "validation" / f"{checkpoint.name}.json",
+                                config.protocol(), config.threads, bar)
+        deg, drops = category_scores(scores, validation)
+        curve[int(checkpoint.name)] = [round(deg, 3), round(drops, 3)]
+    chosen = max(curve, key=lambda step: (curve[step][0], -step))
+    write_atomic(folder / "selection.json", json.dumps({"rule": SELECTION, "validation": validation,
+                                                        "curve": curve, "step": chosen}, indent=1))
+    return next(c for c in checkpoints if int(c.name) == chosen) / "pretrained_model"
+
+
+SELECTION = ("each run's checkpoint (one every save_freq steps) with the best mean deg/s on the validation hands, "
+             "which no run trains on; the test categories are never read for it")
+FINAL = "each run's final checkpoint (no round, epoch or setting chosen by score)"
+
+
 def category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | None:
     """A category's (deg/s, drops/min): the mean over ``hands`` of ``per_hand`` (hand -> score), None when
     none of them is scored."""

@@ -4,6 +4,7 @@ resumption are :mod:`lerobot_get.eval.runs`'."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import asdict
 from functools import partial
 from pathlib import Path
@@ -18,6 +19,7 @@ from lerobot_get.eval.runs import (
     read_json,
     run_folder,
     scored,
+    select_checkpoint,
     splits,
     train_run,
 )
@@ -36,13 +38,15 @@ def table1(config: ExperimentConfig, progress: bool = True, ray: str | None = No
     hands = [h for hands in shown.values() for h in hands]
     expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
     pairs = list(dict.fromkeys((row, seed) for seed in range(config.seeds) for row in config.rows))
-    bar = tqdm(total=len(pairs) * len(hands) + len(expert_hands), desc="table1 hands scored", unit="hand",
+    validation = shown.get("validation", [])  # each run's checkpoint is chosen on these (none: its final one)
+    per_run_hands = len(hands) + len(validation) * (config.steps // config.save_freq + 1)
+    bar = tqdm(total=len(pairs) * per_run_hands + len(expert_hands), desc="table1 hands scored", unit="hand",
                disable=None if progress else True)
     experts_file = Path(on_workers.out) / "experts" / "eval.json"
     jobs = ([Job(EXPERTS_ROW, partial(evaluate_hands, "expert:", expert_hands, experts_file, config.protocol(),
                                       config.threads), config.threads, len(expert_hands))] if expert_hands else [])
-    jobs += [Job(f"{row} seed {seed}", partial(_row_seed, on_workers, row, seed, split["train"], hands), config.threads,
-                 len(hands)) for row, seed in pairs]
+    jobs += [Job(f"{row} seed {seed}", partial(_row_seed, on_workers, row, seed, split["train"], hands, validation),
+                 config.threads, per_run_hands) for row, seed in pairs]
     results = run_jobs(jobs, ray, bar)
     bar.close()
     per_run: dict[str, dict[int, dict]] = {EXPERTS_ROW: {0: results.pop(0)}} if expert_hands else {}
@@ -50,18 +54,26 @@ def table1(config: ExperimentConfig, progress: bool = True, ray: str | None = No
         per_run.setdefault(row, {})[seed] = scores
     train_s = {row: {str(seed): read_json(run_folder(out, row, seed) / "run.json")["train_s"]
                      for seed in range(config.seeds)} for row in config.rows}
+    selected = {row: {str(seed): json.loads((run_folder(out, row, seed) / "selection.json").read_text())
+                      for seed in range(config.seeds)} for row in config.rows} if validation else None
     command = command_line("table1", config, ["--rows", *config.rows])
     return write_table(out, "table1", per_run, split, shown, config.protocol(), asdict(config), config.split_set,
-                       command, train_s)
+                       command, train_s, selected)
 
 
 def _row_seed(config: ExperimentConfig, row: str, seed: int, train: list[str], hands: list[str],
-              bar: tqdm | None = None) -> dict:
-    """One row x seed: train (or resume, or find) its run on ``train``, then score it on ``hands``."""
+              validation: list[str], bar: tqdm | None = None) -> dict:
+    """One row x seed: train (or resume, or find) its run on ``train``, choose its checkpoint on the
+    ``validation`` hands (:func:`~lerobot_get.eval.runs.select_checkpoint`; none: the final one), then
+    score that checkpoint on ``hands``."""
     folder = run_folder(Path(config.out), row, seed)
     if bar is not None:
         bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
     checkpoint = train_run(config, row, seed, folder, train, None)
+    if validation:
+        if bar is not None:
+            bar.set_postfix_str(f"choosing {row} seed {seed}'s checkpoint on validation")
+        checkpoint = select_checkpoint(config, folder, validation, bar)
     if bar is not None:
         bar.set_postfix_str(f"scoring {row} seed {seed}")
     return evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)

@@ -371,3 +371,41 @@ def test_the_paper_split_scores_its_validation_hands_though_no_dataset_holds_the
     assert split["train"] == ["001", "009"] and split["validation"] == ["014", "022", "095", "125"]
     assert categories(split) == ["train", "validation", "new_graph", "new_geo", "new_graph_geo"]
     assert scored(config, split)["validation"] == ["014"]
+
+
+@pytest.mark.slow
+def test_paper_split_runs_are_scored_with_the_checkpoint_best_on_validation(demos, tmp_path):
+    from conftest import prime_grasps
+
+    from lerobot_get.eval.runs import ExperimentConfig, run_folder
+    from lerobot_get.eval.table1 import table1
+    from lerobot_get.files import file_sha256
+
+    prime_grasps("014", "004", "590", "580")
+    config = ExperimentConfig(dataset=str(demos[0]), out=str(tmp_path / "paper"), rows=("GET",), seeds=1, steps=2,
+                              batch_size=8, save_freq=1, envs=2, eval_steps=8, threads=1, hands_per_category=1,
+                              split_set="paper")
+    table = table1(config, progress=False)
+    folder = run_folder(tmp_path / "paper", "GET", 0)
+    selection = json.loads((folder / "selection.json").read_text())
+    assert selection["validation"] == ["014"] and sorted(selection["curve"]) == ["1", "2"]
+    assert selection["step"] == max((1, 2), key=lambda s: (selection["curve"][str(s)][0], -s))
+    assert table["selected"]["GET"]["0"] == selection and "validation hands" in table["selection"]
+    checkpoints = folder / "train" / "checkpoints"
+
+    def scored_with(step: int) -> bool:
+        weights = file_sha256(checkpoints / f"{step:06d}" / "pretrained_model" / "model.safetensors")
+        hands = json.loads((folder / "eval.json").read_text())["hands"]
+        return {r["weights_sha256"] for r in hands.values()} == {weights}
+
+    assert scored_with(selection["step"])
+    # the other checkpoint made best on validation: it is chosen, and every category scored again with it
+    other = 3 - selection["step"]
+    kept = folder / "validation" / f"{other:06d}.json"
+    scores = json.loads(kept.read_text())
+    scores["hands"]["014"]["deg_per_s"] = 1e3
+    kept.write_text(json.dumps(scores))
+    again = table1(config, progress=False)
+    assert again["selected"]["GET"]["0"]["step"] == other and scored_with(other)
+    assert f"chosen steps (per seed): GET {other}" in (tmp_path / "paper" / "table1.md").read_text()
+    assert (tmp_path / "paper" / "table1_validation.png").stat().st_size > 10_000
