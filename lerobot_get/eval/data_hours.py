@@ -16,6 +16,7 @@ from lerobot_get.eval.runs import (
     ExperimentConfig,
     ExperimentError,
     command_line,
+    hands_scored_per_run,
     new_graph_point,
     run_folder,
     scored,
@@ -57,6 +58,8 @@ def data_hours(config: ExperimentConfig, progress: bool = True, ray: str | None 
     split = splits(config)
     on_workers = config if ray is None else config.resolved()
     hands = scored(config, split)["new_graph"]
+    validation = scored(config, split).get("validation", [])  # each run's checkpoint is chosen on these
+    per_run = hands_scored_per_run(config, hands, validation)
     embodiments, lengths = check_dataset(config.dataset)
     points, jobs = [], {}  # a folder two points share (two hours that both take every episode) is one job
     for seed in range(config.seeds):
@@ -68,8 +71,8 @@ def data_hours(config: ExperimentConfig, progress: bool = True, ray: str | None 
                 points.append(({"hours_per_hand": hours, "frames": sum(lengths[i] for i in episodes)}, folder))
                 jobs.setdefault(folder, Job(f"{row} seed {seed} on {hours:g} h per hand", partial(
                     new_graph_point, on_workers, row, seed, folder, split["train"], None if every else episodes,
-                    None if every else {"hours_per_hand": hours}, hands), config.threads, len(hands)))
-    bar = tqdm(total=len(jobs) * len(hands), desc="data-hours hands scored", unit="hand",
+                    None if every else {"hours_per_hand": hours}, hands, validation), config.threads, per_run))
+    bar = tqdm(total=len(jobs) * per_run, desc="data-hours hands scored", unit="hand",
                disable=None if progress else True)
     results = dict(zip(jobs, run_jobs(list(jobs.values()), ray, bar), strict=True))
     bar.close()

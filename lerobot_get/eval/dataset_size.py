@@ -17,6 +17,7 @@ from lerobot_get.eval.runs import (
     ExperimentConfig,
     ExperimentError,
     command_line,
+    hands_scored_per_run,
     new_graph_point,
     run_folder,
     scored,
@@ -42,6 +43,8 @@ def dataset_size(config: ExperimentConfig, progress: bool = True, ray: str | Non
     split = splits(config)
     on_workers = config if ray is None else config.resolved()
     hands = scored(config, split)["new_graph"]
+    validation = scored(config, split).get("validation", [])  # each run's checkpoint is chosen on these
+    per_run = hands_scored_per_run(config, hands, validation)
     order = size_order(split["train"])
     too_many = [n for n in config.sizes if n > len(order)]
     if too_many or not config.sizes:
@@ -57,9 +60,9 @@ def dataset_size(config: ExperimentConfig, progress: bool = True, ray: str | Non
                 episodes = None if every else [i for i, h in enumerate(episode_hands) if h in train]
                 points.append(({"hands": n, "train_hands": train}, folder))
                 jobs.setdefault(folder, Job(f"{row} seed {seed} on {n} hand(s)", partial(
-                    new_graph_point, on_workers, row, seed, folder, train, episodes, None, hands), config.threads,
-                    len(hands)))
-    bar = tqdm(total=len(jobs) * len(hands), desc="dataset-size hands scored", unit="hand",
+                    new_graph_point, on_workers, row, seed, folder, train, episodes, None, hands, validation),
+                    config.threads, per_run))
+    bar = tqdm(total=len(jobs) * per_run, desc="dataset-size hands scored", unit="hand",
                disable=None if progress else True)
     results = dict(zip(jobs, run_jobs(list(jobs.values()), ray, bar), strict=True))
     bar.close()

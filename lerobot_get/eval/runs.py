@@ -339,14 +339,24 @@ def category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | N
 
 
 def new_graph_point(config: ExperimentConfig, row: str, seed: int, folder: Path, train: list[str],
-                    episodes: list[int] | None, subset: dict | None, hands: list[str], bar: tqdm | None = None) -> dict:
-    """Train (or find) one run on part of the dataset and score it on the New Graph ``hands``."""
+                    episodes: list[int] | None, subset: dict | None, hands: list[str], validation: list[str],
+                    bar: tqdm | None = None) -> dict:
+    """Train (or find) one run on part of the dataset, choose its checkpoint on the ``validation`` hands
+    (:func:`select_checkpoint`; none: the final one) and score it on the New Graph ``hands``."""
     if bar is not None:
         bar.set_postfix_str(f"training {row} {folder.name} (log: {folder / 'train.log'})")
     checkpoint = train_run(config, row, seed, folder, train, episodes, subset)
+    if validation:
+        checkpoint = select_checkpoint(config, folder, validation, bar)
     scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)
     deg, drops = category_scores(scores, hands)
     return {"row": row, "seed": seed, "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)}
+
+
+def hands_scored_per_run(config: ExperimentConfig, hands: list[str], validation: list[str]) -> int:
+    """How many hand scores one run costs: ``hands`` once, the ``validation`` hands at each checkpoint
+    (what a progress bar counts)."""
+    return len(hands) + len(validation) * (config.steps // config.save_freq + (config.steps % config.save_freq > 0))
 
 
 def command_line(verb: str, config: ExperimentConfig, extra: list[str]) -> str:

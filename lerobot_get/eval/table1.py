@@ -16,6 +16,7 @@ from lerobot_get.eval.runs import (
     ExperimentConfig,
     command_line,
     evaluate_hands,
+    hands_scored_per_run,
     read_json,
     run_folder,
     scored,
@@ -39,7 +40,7 @@ def table1(config: ExperimentConfig, progress: bool = True, ray: str | None = No
     expert_hands = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["hand"] in hands]
     pairs = list(dict.fromkeys((row, seed) for seed in range(config.seeds) for row in config.rows))
     validation = shown.get("validation", [])  # each run's checkpoint is chosen on these (none: its final one)
-    per_run_hands = len(hands) + len(validation) * (config.steps // config.save_freq + 1)
+    per_run_hands = hands_scored_per_run(config, hands, validation)
     bar = tqdm(total=len(pairs) * per_run_hands + len(expert_hands), desc="table1 hands scored", unit="hand",
                disable=None if progress else True)
     experts_file = Path(on_workers.out) / "experts" / "eval.json"

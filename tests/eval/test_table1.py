@@ -409,3 +409,10 @@ def test_paper_split_runs_are_scored_with_the_checkpoint_best_on_validation(demo
     assert again["selected"]["GET"]["0"]["step"] == other and scored_with(other)
     assert f"chosen steps (per seed): GET {other}" in (tmp_path / "paper" / "table1.md").read_text()
     assert (tmp_path / "paper" / "table1_validation.png").stat().st_size > 10_000
+    # Fig. 5's point on every train hand is this run, with this choice: nothing is scored with another checkpoint
+    from lerobot_get.eval.dataset_size import dataset_size
+
+    scores_before = (folder / "eval.json").read_text()
+    point = dataset_size(ExperimentConfig(**{**config.__dict__, "sizes": (2,)}), progress=False)["points"][0]
+    assert (folder / "eval.json").read_text() == scores_before and scored_with(other)
+    assert point["new_graph"] == again["rows"]["GET"]["new_graph"][0]
