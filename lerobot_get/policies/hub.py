@@ -80,3 +80,51 @@ def push_policy(folder: str | Path, repo_id: str, private: bool = False) -> str:
     api.upload_folder(repo_id=repo_id, repo_type="model", folder_path=str(folder), allow_patterns=ALLOW,
                       ignore_patterns=["*.tmp", "*.log"], commit_message=f"Upload GET policy from {folder.name}")
     return str(getattr(repo, "url", None) or f"https://huggingface.co/{repo_id}")
+
+
+def average_policies(checkpoints: list[str | Path], out: str | Path) -> Path:
+    """The uniform average of the weights of several checkpoints of one training run (stochastic weight
+    averaging over saved checkpoints): ``out`` gets the mean ``model.safetensors`` and the last
+    checkpoint's config and processors (one run shares its normalisation statistics).
+
+    Args:
+        checkpoints: ``pretrained_model`` folders of one run, at least 2 (e.g. its last few checkpoints).
+        out: the new ``pretrained_model`` folder (created; an existing one is replaced).
+
+    Returns:
+        ``out``, which loads like any GET checkpoint.
+
+    Raises:
+        LerobotGetError: fewer than 2 checkpoints, one that does not load, or checkpoints of different
+            models (other ``config.json`` or other weight names and shapes).
+    """
+    import shutil
+
+    import torch
+    from safetensors.torch import load_file, save_file
+
+    folders = [Path(c) for c in checkpoints]
+    if len(folders) < 2:
+        raise LerobotGetError(f"averaging needs at least 2 checkpoints, got {len(folders)}")
+    configs = [json.loads((f / "config.json").read_text()) if (f / "config.json").is_file() else None for f in folders]
+    other = [str(f) for f, c in zip(folders, configs, strict=True) if c != configs[-1]]
+    if other:
+        raise LerobotGetError(f"checkpoints {other} are of another model than {folders[-1]} (config.json differs)")
+    for folder in folders:
+        load_policy(folder)  # each one is a GET checkpoint that loads (one-line error otherwise)
+    weights = [load_file(f / "model.safetensors") for f in folders]
+    shapes = {k: v.shape for k, v in weights[-1].items()}
+    other = [str(f) for f, w in zip(folders, weights, strict=True) if {k: v.shape for k, v in w.items()} != shapes]
+    if other:
+        raise LerobotGetError(f"checkpoints {other} hold other weights than {folders[-1]} (names or shapes differ)")
+    mean = {k: torch.stack([w[k].double() for w in weights]).mean(0).to(v.dtype) if v.is_floating_point() else v
+            for k, v in weights[-1].items()}
+    out = Path(out)
+    staging = out.with_name(out.name + ".tmp")
+    shutil.rmtree(staging, ignore_errors=True)
+    shutil.copytree(folders[-1], staging, ignore=shutil.ignore_patterns("model.safetensors", "README.md"))
+    save_file(mean, staging / "model.safetensors")
+    (staging / "averaged_from.json").write_text(json.dumps([str(f) for f in folders], indent=1))
+    shutil.rmtree(out, ignore_errors=True)
+    staging.rename(out)
+    return out
