@@ -30,7 +30,7 @@ import numpy as np
 
 from lerobot_get.datasets.embodiments import EMBODIMENTS_FILE, check_dataset
 from lerobot_get.errors import LerobotGetError
-from lerobot_get.eval.runs import ExperimentConfig, check_policy_args, evaluate_hands, train_run
+from lerobot_get.eval.runs import ExperimentConfig, best_on_validation, check_policy_args, evaluate_hands, train_run
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import SPLITS, get_hand, split_set
@@ -237,7 +237,7 @@ def _write(out: Path, config: DaggerConfig, rounds: list[dict], split: dict[str,
 
 def select_round(rounds: list[dict]) -> int:
     """The chosen round: best mean validation deg/s, the earlier on a tie. Reads ``validation`` only."""
-    return max(rounds, key=lambda r: (r["validation"]["deg_per_s"], -r["round"]))["round"]
+    return best_on_validation({r["round"]: r["validation"]["deg_per_s"] for r in rounds})
 
 
 def plot_dagger(result: dict, path: Path) -> Path:

@@ -303,30 +303,49 @@ def _score_batch(spec: str, hand_ids: list[str], protocol: dict, threads: int, b
     return [result | {"eval_s": seconds, "batch": len(batch)} for result in results]
 
 
-def select_checkpoint(config: ExperimentConfig, folder: Path, validation: list[str],
-                      bar: tqdm | None = None) -> Path:
-    """Early stopping by validation: every checkpoint the run at ``folder`` saved (each ``save_freq``
-    steps) scored on the ``validation`` hands (held out of training), the one with the best mean deg/s
-    chosen, the earlier on a tie. Reads the validation hands only; the curve and the choice go to
-    ``folder/selection.json``. Returns the chosen ``pretrained_model`` folder."""
-    checkpoints = sorted((p for p in (folder / "train" / "checkpoints").iterdir() if p.name.isdigit()),
-                         key=lambda p: int(p.name))
-    curve = {}
-    for checkpoint in checkpoints:
-        model = checkpoint / "pretrained_model"
-        scores = evaluate_hands(f"get:{model}", validation, folder / "validation" / f"{checkpoint.name}.json",
-                                config.protocol(), config.threads, bar)
-        deg, drops = category_scores(scores, validation)
-        curve[int(checkpoint.name)] = [round(deg, 3), round(drops, 3)]
-    chosen = max(curve, key=lambda step: (curve[step][0], -step))
-    write_atomic(folder / "selection.json", json.dumps({"rule": SELECTION, "validation": validation,
-                                                        "curve": curve, "step": chosen}, indent=1))
-    return next(c for c in checkpoints if int(c.name) == chosen) / "pretrained_model"
-
-
 SELECTION = ("each run's checkpoint (one every save_freq steps) with the best mean deg/s on the validation hands, "
              "which no run trains on; the test categories are never read for it")
 FINAL = "each run's final checkpoint (no round, epoch or setting chosen by score)"
+
+
+def best_on_validation(validation_deg_per_s: dict[int, float]) -> int:
+    """The chosen key (a checkpoint's step, a DAgger round) of ``validation_deg_per_s`` (key -> mean
+    validation deg/s): the best score, the earlier key on a tie."""
+    return max(validation_deg_per_s, key=lambda key: (validation_deg_per_s[key], -key))
+
+
+def select_checkpoint(config: ExperimentConfig, folder: Path, validation: list[str],
+                      bar: tqdm | None = None) -> Path:
+    """Early stopping by validation: every checkpoint the run at ``folder`` saved (each ``save_freq``
+    steps) scored on the ``validation`` hands (held out of training), the one :func:`best_on_validation`
+    chosen. Reads the validation hands only; the curve and the choice go to ``folder/selection.json``.
+    Returns the chosen ``pretrained_model`` folder."""
+    checkpoints = {int(p.name): p / "pretrained_model" for p in (folder / "train" / "checkpoints").iterdir()
+                   if p.name.isdigit()}
+    curve = {}
+    for step, model in sorted(checkpoints.items()):
+        scores = evaluate_hands(f"get:{model}", validation, folder / "validation" / f"{model.parent.name}.json",
+                                config.protocol(), config.threads, bar)
+        curve[step] = [round(score, 3) for score in category_scores(scores, validation)]
+    chosen = best_on_validation({step: deg for step, (deg, _) in curve.items()})
+    write_atomic(folder / "selection.json", json.dumps({"rule": SELECTION, "validation": validation,
+                                                        "curve": curve, "step": chosen}, indent=1))
+    return checkpoints[chosen]
+
+
+def chosen_checkpoint(config: ExperimentConfig, row: str, seed: int, folder: Path, train: list[str],
+                      episodes: list[int] | None, subset: dict | None, validation: list[str],
+                      bar: tqdm | None = None) -> Path:
+    """Train (or resume, or find) one run (:func:`train_run`), then its checkpoint to score: the one
+    best on the ``validation`` hands (:func:`select_checkpoint`), or with none the final one."""
+    if bar is not None:
+        bar.set_postfix_str(f"training {row} {folder.name} (log: {folder / 'train.log'})")
+    checkpoint = train_run(config, row, seed, folder, train, episodes, subset)
+    if not validation:
+        return checkpoint
+    if bar is not None:
+        bar.set_postfix_str(f"choosing {row} {folder.name}'s checkpoint on validation")
+    return select_checkpoint(config, folder, validation, bar)
 
 
 def category_scores(per_hand: dict, hands: list[str]) -> tuple[float, float] | None:
@@ -342,12 +361,8 @@ def new_graph_point(config: ExperimentConfig, row: str, seed: int, folder: Path,
                     episodes: list[int] | None, subset: dict | None, hands: list[str], validation: list[str],
                     bar: tqdm | None = None) -> dict:
     """Train (or find) one run on part of the dataset, choose its checkpoint on the ``validation`` hands
-    (:func:`select_checkpoint`; none: the final one) and score it on the New Graph ``hands``."""
-    if bar is not None:
-        bar.set_postfix_str(f"training {row} {folder.name} (log: {folder / 'train.log'})")
-    checkpoint = train_run(config, row, seed, folder, train, episodes, subset)
-    if validation:
-        checkpoint = select_checkpoint(config, folder, validation, bar)
+    (:func:`chosen_checkpoint`) and score it on the New Graph ``hands``."""
+    checkpoint = chosen_checkpoint(config, row, seed, folder, train, episodes, subset, validation, bar)
     scores = evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)
     deg, drops = category_scores(scores, hands)
     return {"row": row, "seed": seed, "new_graph": round(deg, 3), "new_graph_drops_per_min": round(drops, 3)}
@@ -356,7 +371,8 @@ def new_graph_point(config: ExperimentConfig, row: str, seed: int, folder: Path,
 def hands_scored_per_run(config: ExperimentConfig, hands: list[str], validation: list[str]) -> int:
     """How many hand scores one run costs: ``hands`` once, the ``validation`` hands at each checkpoint
     (what a progress bar counts)."""
-    return len(hands) + len(validation) * (config.steps // config.save_freq + (config.steps % config.save_freq > 0))
+    checkpoints = -(-config.steps // config.save_freq)  # one every save_freq steps and the last
+    return len(hands) + len(validation) * checkpoints
 
 
 def command_line(verb: str, config: ExperimentConfig, extra: list[str]) -> str:

@@ -14,15 +14,14 @@ from tqdm import tqdm
 from lerobot_get.eval.report import EXPERTS_ROW, write_table
 from lerobot_get.eval.runs import (
     ExperimentConfig,
+    chosen_checkpoint,
     command_line,
     evaluate_hands,
     hands_scored_per_run,
     read_json,
     run_folder,
     scored,
-    select_checkpoint,
     splits,
-    train_run,
 )
 from lerobot_get.experts.policy import list_experts
 from lerobot_get.jobs import Job, run_jobs
@@ -65,16 +64,9 @@ def table1(config: ExperimentConfig, progress: bool = True, ray: str | None = No
 def _row_seed(config: ExperimentConfig, row: str, seed: int, train: list[str], hands: list[str],
               validation: list[str], bar: tqdm | None = None) -> dict:
     """One row x seed: train (or resume, or find) its run on ``train``, choose its checkpoint on the
-    ``validation`` hands (:func:`~lerobot_get.eval.runs.select_checkpoint`; none: the final one), then
-    score that checkpoint on ``hands``."""
+    ``validation`` hands (:func:`~lerobot_get.eval.runs.chosen_checkpoint`), then score it on ``hands``."""
     folder = run_folder(Path(config.out), row, seed)
-    if bar is not None:
-        bar.set_postfix_str(f"training {row} seed {seed} (log: {folder / 'train.log'})")
-    checkpoint = train_run(config, row, seed, folder, train, None)
-    if validation:
-        if bar is not None:
-            bar.set_postfix_str(f"choosing {row} seed {seed}'s checkpoint on validation")
-        checkpoint = select_checkpoint(config, folder, validation, bar)
+    checkpoint = chosen_checkpoint(config, row, seed, folder, train, None, None, validation, bar)
     if bar is not None:
         bar.set_postfix_str(f"scoring {row} seed {seed}")
     return evaluate_hands(f"get:{checkpoint}", hands, folder / "eval.json", config.protocol(), config.threads, bar)

@@ -101,6 +101,7 @@ def average_policies(checkpoints: list[str | Path], out: str | Path) -> Path:
     import shutil
 
     import torch
+    from safetensors import SafetensorError
     from safetensors.torch import load_file, save_file
 
     folders = [Path(c) for c in checkpoints]
@@ -110,9 +111,13 @@ def average_policies(checkpoints: list[str | Path], out: str | Path) -> Path:
     other = [str(f) for f, c in zip(folders, configs, strict=True) if c != configs[-1]]
     if other:
         raise LerobotGetError(f"checkpoints {other} are of another model than {folders[-1]} (config.json differs)")
+    load_policy(folders[-1])  # a GET checkpoint that loads (one-line error otherwise); the others share its config
+    weights = []
     for folder in folders:
-        load_policy(folder)  # each one is a GET checkpoint that loads (one-line error otherwise)
-    weights = [load_file(f / "model.safetensors") for f in folders]
+        try:
+            weights.append(load_file(folder / "model.safetensors"))
+        except (OSError, SafetensorError) as e:
+            raise LerobotGetError(f"GET checkpoint {folder}: model.safetensors is missing or damaged ({e})") from None
     shapes = {k: v.shape for k, v in weights[-1].items()}
     other = [str(f) for f, w in zip(folders, weights, strict=True) if {k: v.shape for k, v in w.items()} != shapes]
     if other:
