@@ -4,11 +4,12 @@
 train: ["001", "002", "003", "006", "007", "008", "009", "010", "011", "012", "013", "014", "021", "022", "023", "026", "051", "056", "095", "103", "119", "120", "121", "123", "124", "125", "126", "127", "129", "130", "131", "132", "134", "140", "141", "144", "154", "164", "165", "169", "174", "189", "194", "221"]
 new_graph: ["004", "024", "046", "071", "098", "122", "139", "142", "200", "204"]
 new_geo: ["590", "596", "602", "603", "605", "611", "613", "614", "618", "633"]
-# validation: train-split hands with experts held out of training in the `paper` split set; every choice
-# (round, epoch, regulariser) is made on them, never on a test category. Together they cover the whole
-# thumb (014 022 095), the 3-joint thumb (125), a removed middle finger (022 095) and a 1-joint stub
-# (014's ring, 095's index), and each leaves a sibling design in training (021 023 140; 009 127 132; 194).
-validation: ["014", "022", "095", "125"]
+# validation: train-split hands held out of training in the `paper` split set; every choice (round, epoch,
+# regulariser) is made on them, never on a test category. 014 022 095 125 have experts (held out): together the
+# whole thumb (014 022 095), the 3-joint thumb (125), a removed middle finger (022 095) and a 1-joint stub (014's
+# ring, 095's index), each leaving a sibling design in training (021 023 140; 009 127 132; 194). 141 164 165 189
+# (3-joint thumb, no middle finger) have no expert meeting the bar, so no demos: scoring a student needs none.
+validation: ["014", "022", "095", "125", "141", "164", "165", "189"]
 new_graph_geo: ["580", "581", "582", "583", "584", "585", "586", "587", "588", "589"]
 
 # Split sets an experiment takes (lerobot-get experiment table1 --split-set). `paper` is the paper's lists,

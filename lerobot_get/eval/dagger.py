@@ -90,8 +90,7 @@ def dagger_splits(config: DaggerConfig) -> dict[str, list[str]]:
     split = split_set(config.split_set, passing)
     validation = split["validation"]
     if not validation:
-        raise DaggerError(f"split set {config.split_set!r} has no validation hands with an expert in {config.experts}: "
-                          "DAgger chooses its round on them")
+        raise DaggerError(f"split set {config.split_set!r} has no validation hands: DAgger chooses its round on them")
     train = list(config.hands) or split["train"]
     leaked = sorted(set(train) & set(validation))
     if leaked:

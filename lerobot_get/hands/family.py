@@ -119,7 +119,7 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
     if name not in rules:
         raise HandError(f"unknown split set {name!r} (choose from {', '.join(rules)})")
     experts, out = set(expert_hands), {}
-    validation = {"validation": [h for h in _splits()["validation"] if h in experts], "none": []}
+    validation = {"validation": list(_splits()["validation"]), "none": []}  # scoring a student needs no expert
     if rules[name]["validation"] not in validation:
         raise HandError(f"splits.yaml: split set {name!r} has an unknown validation rule {rules[name]['validation']!r}")
     held_out = validation[rules[name]["validation"]]

@@ -12,10 +12,14 @@ def test_validation_hands_are_held_out_of_the_paper_train_split():
     from lerobot_get.hands import split_ids, split_set
 
     paper = split_set("paper", split_ids("train"))
-    assert paper["validation"] == ["014", "022", "095", "125"]
+    assert paper["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"]
     assert not set(paper["validation"]) & set(paper["train"])
     assert sorted(paper["train"] + paper["validation"]) == sorted(split_ids("train"))
     assert split_set("cpu_scale", split_ids("train"))["validation"] == []
+    # 141 164 165 189 have no expert meeting the bar: still validation hands (a student's score needs no expert)
+    shipped = [h for h in split_ids("train") if h not in ("141", "164", "165", "189")]
+    assert split_set("paper", shipped)["validation"] == paper["validation"]
+    assert not {"141", "164", "165", "189"} & set(split_set("paper", shipped)["train"])
 
 
 def test_a_validation_hand_asked_for_as_a_train_hand_is_refused(tmp_path, capsys):
@@ -77,7 +81,7 @@ def test_dagger_rounds_train_score_and_resume(demos, tmp_path):
     result = dagger(config, progress=False)
     out = tmp_path / "dagger"
     assert [r["round"] for r in result["rounds"]] == [0, 1]
-    assert result["validation"] == ["014", "022", "095", "125"] and result["train"] == ["001", "009"]
+    assert result["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"] and result["train"] == ["001", "009"]
     for r in result["rounds"]:
         assert set(r["per_hand"]) == set(result["validation"])  # scored on every validation hand
     assert set(result["rounds"][0]["train_driven"]["per_hand"]) == {"001", "009"}  # round 0's student drove them
