@@ -73,7 +73,7 @@ def test_dagger_rounds_train_score_and_resume(demos, tmp_path):
     from lerobot_get.datasets.embodiments import read_embodiments
     from lerobot_get.eval.dagger import DaggerConfig, dagger
 
-    prime_grasps("014", "022", "095", "125")
+    prime_grasps("014", "022", "095", "125", "141", "164", "165", "189")
     root, _ = demos
     config = DaggerConfig(out=str(tmp_path / "dagger"), dataset=str(root), hands=("001", "009"), rounds=1,
                           hours=400 / 20 / 3600, collect_envs=1, first_steps=2, steps=2, batch_size=8, envs=2,
@@ -81,7 +81,8 @@ def test_dagger_rounds_train_score_and_resume(demos, tmp_path):
     result = dagger(config, progress=False)
     out = tmp_path / "dagger"
     assert [r["round"] for r in result["rounds"]] == [0, 1]
-    assert result["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"] and result["train"] == ["001", "009"]
+    assert result["train"] == ["001", "009"]
+    assert result["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"]
     for r in result["rounds"]:
         assert set(r["per_hand"]) == set(result["validation"])  # scored on every validation hand
     assert set(result["rounds"][0]["train_driven"]["per_hand"]) == {"001", "009"}  # round 0's student drove them

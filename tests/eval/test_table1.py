@@ -19,7 +19,8 @@ def test_cpu_scale_split_set_follows_the_experts_and_the_paper_ids():
     assert cpu["new_graph"] == split_ids("new_graph") and cpu["new_graph_geo"] == split_ids("new_graph_geo")
     paper = split_set("paper", paper_train)  # every train hand with an expert: all but the validation hands train
     assert paper == {s: split_ids(s) for s in ("new_graph", "new_geo", "new_graph_geo")} | {
-        "train": [h for h in paper_train if h not in paper["validation"]], "validation": ["014", "022", "095", "125", "141", "164", "165", "189"]}
+        "train": [h for h in paper_train if h not in paper["validation"]],
+        "validation": ["014", "022", "095", "125", "141", "164", "165", "189"]}
     with pytest.raises(HandError, match="unknown split set 'tiny'"):
         split_set("tiny")
     with pytest.raises(HandError, match="no train hands"):
@@ -368,7 +369,8 @@ def test_the_paper_split_scores_its_validation_hands_though_no_dataset_holds_the
 
     config = ExperimentConfig(dataset=str(demos[0]), out=str(tmp_path), split_set="paper", hands_per_category=1)
     split = splits(config)
-    assert split["train"] == ["001", "009"] and split["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"]
+    assert split["train"] == ["001", "009"]
+    assert split["validation"] == ["014", "022", "095", "125", "141", "164", "165", "189"]
     assert categories(split) == ["train", "validation", "new_graph", "new_geo", "new_graph_geo"]
     assert scored(config, split)["validation"] == ["014"]
 
