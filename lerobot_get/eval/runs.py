@@ -123,7 +123,7 @@ class ExperimentConfig:
 def splits(config: ExperimentConfig) -> dict[str, list[str]]:
     """The split set's hands for this dataset. Train: the split's train hands that have a shipped expert
     meeting the bar and episodes in the dataset (a dataset hand outside the train split is refused: it
-    would leak into the zero-shot categories)."""
+    would leak into the zero-shot categories); validation: the split set's, whatever the dataset holds."""
     embodiments, _ = check_dataset(config.dataset)
     in_dataset = list(embodiments.hands)
     experts = [e["hand"] for e in list_experts(SHIPPED_EXPERTS) if e["passes"]]
@@ -134,7 +134,6 @@ def splits(config: ExperimentConfig) -> dict[str, list[str]]:
                               f"of split set {config.split_set} ({' '.join(train_split)})")
     split = split_set(config.split_set, [h for h in experts if h in in_dataset])
     split["train"] = [h for h in split["train"] if h in in_dataset]
-    split["validation"] = split_set(config.split_set, experts)["validation"]  # never in a dataset: held out
     return split
 
 

@@ -54,7 +54,6 @@ def zero_shot(policies: dict[str, str], out: str | Path, split_set_name: str = "
     known = [set(hands) for hands in seen.values() if hands is not None]
     # Training = the hands every policy learned from (as far as their datasets are on this machine)
     split = split_set(split_set_name, [h for h in passing if all(h in k for k in known)])
-    split["validation"] = split_set(split_set_name, passing)["validation"]  # held out of every training set
     shown = scored(config, split)
     hands = [h for hands in shown.values() for h in hands]
     expert_hands = [e["hand"] for e in experts if e["hand"] in hands]
