@@ -19,7 +19,7 @@ import torch
 
 from lerobot_get.errors import ExpertError
 from lerobot_get.hands import get_hand
-from lerobot_get.hands.family import hand_split
+from lerobot_get.hands.family import hand_split, split_ids, split_set
 from lerobot_get.hands.spec import Hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -51,13 +51,45 @@ def stubs(hand: Hand) -> set[str]:
     return {finger for finger, joints in hand.fingers.items() if joints == 1}
 
 
+def training_hands() -> set[str]:
+    """The hands whose experts may shape a teacher: the train split less the validation hands.
+
+    Returns:
+        Zero-padded ids.
+    """
+    train = split_ids("train")
+    held_out = set(split_set("paper", expert_hands=train)["validation"])
+    return {h for h in train if h not in held_out}
+
+
+def lineage(hand_id: str, root: Path = SHIPPED_EXPERTS) -> list[str]:
+    """An expert and the experts it was warm-started from, as the manifests under ``root`` record them.
+
+    Args:
+        hand_id: the expert's hand.
+        root: a folder of ``<hand>/manifest.json``; an ancestor without one there ends the chain (its id is
+            still listed).
+
+    Returns:
+        ``[hand_id, source, source's source, ...]``; a run continued from its own hand adds nothing.
+    """
+    chain = [hand_id]
+    while (manifest := Path(root) / chain[-1] / "manifest.json").exists():
+        source = (json.loads(manifest.read_text()).get("warm_start") or {}).get("hand")
+        if source is None or source in chain:
+            break
+        chain.append(source)
+    return chain
+
+
 def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path]:
     """The shipped expert to start ``hand`` from, never ``hand``'s own: the same thumb (3 or 4 joints) if any
     has it, then the same fingers cut to a stub (one joint: the fingertip turns on the palm), then one whose
     own score drops the cube at most ``STEADY_SOURCE_DROPS_PER_MIN``, then one whose hand has every motor of
-    ``hand`` (then no joint starts blind), the fewest graph differences, then the lowest id. A train-split
-    hand starts only from train-split experts, so no held-out hand shapes the teachers the zero-shot student
-    learns from.
+    ``hand`` (then no joint starts blind), the fewest graph differences, then the lowest id. A hand that may
+    teach the zero-shot student (a train-split hand, or one in no split) starts only from experts whose whole
+    warm-start lineage is training hands (:func:`lineage`; train split, not validation), so no held-out hand
+    shapes a teacher.
 
     The thumb comes first because its grasp pose differs (``Hand.grasp_pose``): on hand 221 a 3-joint-thumb
     source's gait turned the cube at 7.9 deg/s before any training, its 4-joint twin's at 0.8. A stub is a
@@ -77,12 +109,12 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
     Raises:
         ExpertError: no candidate under ``root``.
     """
-    train_only, hand_stubs = hand_split(hand.id) == "train", stubs(hand)
+    teacher, hand_stubs = hand_split(hand.id) in ("train", None), stubs(hand)
     candidates = []
     for manifest in sorted(Path(root).glob("*/manifest.json")):
         source_id = manifest.parent.name
         if (source_id == hand.id or not manifest.with_name("policy.pt").exists()
-                or (train_only and hand_split(source_id) != "train")):
+                or (teacher and not all(h in training_hands() for h in lineage(source_id, root)))):
             continue
         source = get_hand(source_id)
         drops_per_min = json.loads(manifest.read_text())["score"]["drops_per_min"]
@@ -92,7 +124,8 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
         candidates.append((rank, source, manifest.with_name("policy.pt")))
     if not candidates:
         raise ExpertError(f"no shipped expert under {root} to warm-start hand {hand.id} from"
-                          + (" (a train hand starts only from train-split experts)" if train_only else ""))
+                          + (" (a train hand or one in no split starts only from experts whose lineage is training "
+                             "hands: train split, not validation)" if teacher else ""))
     _, source, policy = min(candidates, key=lambda c: c[0])
     return source, policy
 

@@ -11,7 +11,8 @@ from lerobot_get.errors import ExpertError
 from lerobot_get.experts.farm import farm
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, train_expert
-from lerobot_get.experts.warm_start import graph_distance, mapped_actor_state, nearest_expert, observation_slots, stubs
+from lerobot_get.experts.warm_start import (graph_distance, lineage, mapped_actor_state, nearest_expert, observation_slots, stubs,
+                                            training_hands)
 from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
@@ -92,8 +93,19 @@ def test_a_train_hand_never_starts_from_a_held_out_hands_expert(tmp_path):
     root = _experts(tmp_path, ["004", "071", "011"])
     assert nearest_expert(get_hand("014"), root)[0].id == "011"
     assert nearest_expert(get_hand("024"), root)[0].id == "004"  # a new_graph hand may start from any expert
-    with pytest.raises(ExpertError, match="only from train-split experts"):
+    with pytest.raises(ExpertError, match="lineage is training hands"):
         nearest_expert(get_hand("095"), _experts(tmp_path / "held_out", ["071"]))
+
+
+def test_a_hand_that_may_teach_skips_experts_descended_from_held_out_hands(tmp_path):
+    """123's expert was warm-started from 004's (a new_graph hand), 014's from 004's too and 014 is a validation
+    hand: a train hand or one in no split starts from neither, even where the graph is nearer."""
+    root = _experts(tmp_path, ["004", "014", "123", "120", "001"])
+    assert lineage("123", root) == ["123", "004"] and lineage("001", root) == ["001"]
+    assert "014" not in training_hands() and "123" in training_hands() and "004" not in training_hands()
+    assert nearest_expert(get_hand("121"), root)[0].id == "120"  # 123 (4 3 4 0) is no longer a source
+    assert nearest_expert(get_hand("005"), root)[0].id == "001"  # 005 is in no split: it may teach too
+    assert nearest_expert(get_hand("024"), root)[0].id in {"004", "014", "123"}  # a test hand may start anywhere
 
 
 def test_mapping_onto_the_same_hand_is_the_source_policy():
