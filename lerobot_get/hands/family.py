@@ -63,6 +63,21 @@ def _splits() -> dict[str, tuple[str, ...]]:
     return {k: tuple(str(v) for v in raw[k]) for k in (*SPLITS, "validation")}
 
 
+@functools.cache
+def more_graphs() -> tuple[str, ...]:
+    """Graph variants no GET-Zero split names, drawn for training beyond the paper's train hands
+    (``more_graphs`` in hand_configs/splits.yaml; :func:`hand_split` still says None for them).
+
+    Returns:
+        Zero-padded ids, in the file's (drawing) order.
+    """
+    ids = tuple(str(h) for h in yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())["more_graphs"])
+    named = [h for h in ids if hand_split(h) is not None or not 1 <= int(h) <= N_GRAPH_VARIANTS]
+    if named:
+        raise HandError(f"splits.yaml: more_graphs {named} are in a GET-Zero split or are no graph variant")
+    return ids
+
+
 def all_ids() -> list[str]:
     """Every GET-Zero hand id.
 
@@ -110,7 +125,8 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
     Args:
         name: e.g. ``paper`` or ``cpu_scale``.
         expert_hands: ids of the hands that have a shipped expert meeting the bar (the ``train with
-            expert`` rule keeps the paper's train hands among them, in the paper's order).
+            expert`` rule keeps the paper's train hands among them, in the paper's order; ``train and
+            more_graphs with expert`` then adds the :func:`more_graphs` hands among them).
     Returns: split -> hand ids, and ``validation`` -> the hands held out of ``train`` for every choice
         (empty where the rule is ``none``); ``extensions of train`` is GET-Zero's random extension of
         each train hand.
@@ -127,8 +143,9 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
         rule = rules[name][split]
         if rule in SPLITS:
             out[split] = list(_splits()[rule])
-        elif rule == "train with expert":
-            out[split] = [h for h in _splits()["train"] if h in experts and h not in held_out]
+        elif rule in ("train with expert", "train and more_graphs with expert"):
+            pool = _splits()["train"] + (more_graphs() if rule.startswith("train and") else ())
+            out[split] = [h for h in pool if h in experts and h not in held_out]
         elif rule == "extensions of train":
             base_of = {ext: base for ext, (base, _) in _random_extensions().items() if base in _splits()["train"]}
             out[split] = [ext for h in out["train"] for ext, base in base_of.items() if base == h]

@@ -27,6 +27,20 @@ def test_cpu_scale_split_set_follows_the_experts_and_the_paper_ids():
         split_set("cpu_scale", ["139"])
 
 
+def test_more_graphs_add_only_hands_of_no_split_with_an_expert():
+    import numpy as np
+
+    from lerobot_get.hands.family import N_GRAPH_VARIANTS, hand_split, more_graphs
+
+    unsplit = [f"{i:03d}" for i in range(1, N_GRAPH_VARIANTS + 1) if hand_split(f"{i:03d}") is None]
+    assert len(unsplit) == 182 and list(more_graphs()) == list(np.random.default_rng(0).permutation(unsplit)[:16])
+    paper_train = split_ids("train")
+    more = split_set("paper_more_graphs", paper_train + ["005", "137", "004"])  # 004 is new_graph, 197 has no expert
+    paper = split_set("paper", paper_train)
+    assert more["train"] == paper["train"] + ["137", "005"]  # the drawing order
+    assert {k: v for k, v in more.items() if k != "train"} == {k: v for k, v in paper.items() if k != "train"}
+
+
 def test_size_order_starts_with_001_then_the_papers_shuffle():
     from lerobot_get.eval.dataset_size import size_order
 
