@@ -18,7 +18,7 @@ def cmd_demos_collect(args) -> None:
 
     with config_errors():  # CollectConfig checks --hours, --envs, --seed, --threads, --action-noise
         config = CollectConfig(hours=args.hours, num_envs=args.envs, seed=args.seed, threads=args.threads,
-                               action_noise=args.action_noise)
+                               action_noise=args.action_noise, pd_gains=args.pd_gains)
     hands = [get_hand(i) for i in hand_ids(args.hands)]
     experts = {}
     for hand in hands:
@@ -116,6 +116,8 @@ def add_parser(sub) -> None:
                    help="DAgger: a GET pretrained_model folder drives the hand, the expert labels each frame")
     p.add_argument("--action-noise", type=float, default=0.0,
                    help="std of noise on the executed action; the clean expert action is recorded (DART)")
+    p.add_argument("--pd-gains", action="store_true",
+                   help="draw each joint's P and D gain per episode (GET-Zero's demos: P +-3.3%%, D +-10%%)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=cmd_demos_collect,
                    on_interrupt=lambda a: f"run the same command again: it resumes from {a.out}.parts/")

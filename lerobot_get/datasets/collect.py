@@ -35,7 +35,7 @@ from lerobot_get.files import file_sha256, write_atomic
 from lerobot_get.hands import Hand, hand_code
 from lerobot_get.sim.evaluate import HandsPolicy
 from lerobot_get.sim.grasps import load_grasps
-from lerobot_get.sim.task import CubeRotation, Randomization, TaskConfig
+from lerobot_get.sim.task import PD_GAINS_GET_ZERO, CubeRotation, Randomization, TaskConfig
 
 SETTINGS_FILE = "collection.json"
 
@@ -52,6 +52,8 @@ class CollectConfig:
         episode_steps: control steps per episode (400 = 20 s; a drop ends an episode early).
         threads: MuJoCo threads.
         action_noise: DART's std of the Gaussian noise on the executed action, in [0, 1] (0: none).
+        pd_gains: draw each joint's P and D gain per episode as GET-Zero's demos do (``PD_GAINS_GET_ZERO``:
+            P x 0.967-1.033, D x 0.9-1.1); False keeps the gains the experts trained with.
     """
 
     hours: float = 7.0        # of demonstrations per hand at 20 Hz (GET-Zero: ~7 h); full-length episodes
@@ -63,6 +65,7 @@ class CollectConfig:
     # DART (Laskey et al. 2017): std of Gaussian noise added to the action the hand executes; the
     # recorded action stays the expert's clean one, so the demos show how to recover from small errors
     action_noise: float = 0.0
+    pd_gains: bool = False
 
     def __post_init__(self):
         hours_ok = math.isfinite(self.hours) and self.hours > 0  # inf would overflow the episode count
@@ -255,7 +258,8 @@ def _collect_group(hands: list[Hand], todo: dict[str, list[int]], experts: dict[
     if not hands:
         return
     task_config = TaskConfig(physics=config.physics, episode_steps=config.episode_steps,
-                             randomization=Randomization(enabled=True, pushes=False))
+                             randomization=Randomization(enabled=True, pushes=False,
+                                                         **(PD_GAINS_GET_ZERO if config.pd_gains else {})))
     total = config.episodes()
     tasks = []
     try:

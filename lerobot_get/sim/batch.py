@@ -1,7 +1,7 @@
 """Many copies of one scene, stepped together with ``mujoco.rollout`` (GIL-free, threaded).
 
 Each env steps an ``MjModel`` whose cube carries that env's size, mass, friction and centre of mass
-(domain randomisation); the hand is the same in all of them. Envs with the same cube share one model:
+(domain randomisation), and where asked its own PD gains; the hand's shape is the same in all of them. Envs with the same cube share one model:
 a model is ~71 KB, so 256 private copies are 18 MB, 9x a core's 2 MB L2 cache, and stepping the
 training task's 80 pooled cubes shared instead measured 4-10% faster (docs/simulator.md).
 """
@@ -122,19 +122,28 @@ class BatchSim:
                                        np.empty((self.num_envs, substeps, self.nstate)))
         return self._buffers[substeps]
 
-    def set_cube(self, env: int, scale: float, mass: float, friction: float, com: np.ndarray) -> None:
+    def set_cube(self, env: int, scale: float, mass: float, friction: float, com: np.ndarray,
+                 pd_scale: np.ndarray | None = None) -> None:
         """Give env ``env`` its own cube (edge scaled by ``scale``, solid-box inertia, shifted COM (m, (3,)),
-        mass in kg); envs given the same cube share its model, so no other env's cube changes."""
-        key = (float(scale), float(mass), float(friction), *map(float, com))
+        mass in kg) and, with ``pd_scale`` ((2, nu): factors on each actuator's P and D gain), its own PD
+        gains; envs given the same cube and gains share their model, so no other env changes."""
+        pd = () if pd_scale is None else tuple(np.asarray(pd_scale, dtype=np.float64).ravel())
+        if pd and len(pd) != 2 * self.model.nu:
+            raise ValueError(f"pd_scale must have shape (2, {self.model.nu}), got {np.shape(pd_scale)}")
+        key = (float(scale), float(mass), float(friction), *map(float, com), *pd)
         if key not in self._cubes:
             if len(self._cubes) >= 2 * self.num_envs:  # continuous draws: forget the cubes no env holds
                 held = {id(m) for m in self.models}
                 self._cubes = {k: m for k, m in self._cubes.items() if id(m) in held}
-            self._cubes[key] = self._cube_model(*key[:3], np.asarray(key[3:]))
+            self._cubes[key] = self._cube_model(*key[:3], np.asarray(key[3:6]), np.reshape(pd, (2, -1)) if pd else None)
         self.models[env] = self._cubes[key]
 
-    def _cube_model(self, scale: float, mass: float, friction: float, com: np.ndarray) -> mujoco.MjModel:
+    def _cube_model(self, scale: float, mass: float, friction: float, com: np.ndarray,
+                    pd_scale: np.ndarray | None) -> mujoco.MjModel:
         m, g, b = copy.copy(self.model), self._cube_geom, self._cube_body
+        if pd_scale is not None:  # a position actuator: force = kp * ctrl - kp * q - kv * qd
+            kp, kv = self.model.actuator_gainprm[:, 0] * pd_scale[0], -self.model.actuator_biasprm[:, 2] * pd_scale[1]
+            m.actuator_gainprm[:, 0], m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2] = kp, -kp, -kv
         half = CUBE_SIZE / 2 * scale
         m.geom_size[g] = half
         m.geom_rbound[g] = half * np.sqrt(3)

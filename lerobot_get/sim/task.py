@@ -40,6 +40,9 @@ class RewardWeights:
     torque: float = -0.1
 
 
+PD_GAINS_GET_ZERO = {"p_gain": (2.9 / 3, 3.1 / 3), "d_gain": (0.9, 1.1)}  # randomizePDGains while demos are logged
+
+
 @dataclass
 class Randomization:
     """Per-episode cube randomisation (GET-Zero), and the training-only random pushes on the cube.
@@ -57,6 +60,10 @@ class Randomization:
     mass: tuple[float, float] = (0.01, 0.25)  # kg
     friction: tuple[float, float] = (0.3, 3.0)
     com: float = 0.01  # m, ± per axis
+    # factors on each joint's P and D gain, drawn per episode and joint; (1, 1) leaves the gains as built.
+    # GET-Zero's demos: P 2.9-3.1 and D 0.09-0.11 around 3 and 0.1 (PD_GAINS_GET_ZERO).
+    p_gain: tuple[float, float] = (1.0, 1.0)
+    d_gain: tuple[float, float] = (1.0, 1.0)
     pushes: bool = False
     push_probability: float = 0.25  # per control step
     push_scale: float = 10.0  # force ~ N(0, 1)·mass·push_scale, per axis
@@ -105,8 +112,9 @@ class CubeRotation:
         self.cube_pos_index, self.cube_quat_index = sim.cube_pos_index, sim.cube_quat_index
         self.cube_vel_index = sim.cube_vel_index
         actuators = [m.actuator(n).id for n in hand.joint_names]
-        self.kp = m.actuator_gainprm[actuators, 0]
-        self.kv = -m.actuator_biasprm[actuators, 2]
+        self.kp = np.tile(m.actuator_gainprm[actuators, 0], (num_envs, 1))  # (envs, dof): per env where randomised
+        self.kv = np.tile(-m.actuator_biasprm[actuators, 2], (num_envs, 1))
+        self.kp_built, self.kv_built = self.kp[0].copy(), self.kv[0].copy()
         self.torque_limit = m.actuator_forcerange[actuators, 1]
         data = mujoco.MjData(m)
         mujoco.mj_forward(m, data)
@@ -266,7 +274,11 @@ class CubeRotation:
                 mass = self.rng.uniform(*rand.mass)
                 friction = self.rng.uniform(*rand.friction)
                 com = self.rng.uniform(-rand.com, rand.com, 3)
-            self.sim.set_cube(i, scale, mass, friction, com)
+            pd_scale = None
+            if rand.enabled and (rand.p_gain, rand.d_gain) != ((1.0, 1.0), (1.0, 1.0)):
+                pd_scale = np.stack([self.rng.uniform(*rand.p_gain, self.dof), self.rng.uniform(*rand.d_gain, self.dof)])
+                self.kp[i], self.kv[i] = self.kp_built * pd_scale[0], self.kv_built * pd_scale[1]
+            self.sim.set_cube(i, scale, mass, friction, com, pd_scale)
             self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction
             grasps = self.grasps[bucket]
             rows.append(grasps[self.rng.integers(len(grasps))])

@@ -107,8 +107,8 @@ def test_a_user_hand_travels_with_its_description(user_home, tmp_path):
 def test_merge_keeps_embodiments(demos, tmp_path):
     root, _ = demos
     single = tmp_path / "single_009"
-    config = CollectConfig(hours=2 * 50 / 20 / 3600, num_envs=2, episode_steps=50, threads=1, seed=3)
-    collect([get_hand("009")], _experts("009"), single, config, progress=False)
+    config = CollectConfig(hours=2 * 50 / 20 / 3600, num_envs=2, episode_steps=50, threads=1, seed=3, pd_gains=True)
+    collect([get_hand("009")], _experts("009"), single, config, progress=False)  # with GET-Zero's PD-gain draws
     merged = tmp_path / "merged"
     assert main(["demos", "merge", str(single), str(root), "--out", str(merged), "--json"]) == 0
     info = demo_info(merged)

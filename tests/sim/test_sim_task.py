@@ -340,6 +340,40 @@ def test_set_cube_leaves_the_other_envs_cube(pooled_task):
     assert task.sim.models[1].geom_size[cube_geom, 0] == pytest.approx(0.075 / 2 * 1.1)
 
 
+def test_pd_gains_drawn_per_episode_reach_the_actuators_and_move_the_hand(small_grasps):
+    """A drawn P and D gain is the one MuJoCo steps (the same targets then move a joint differently) and the one
+    the torque term reads; the default leaves every env on the built gains, as the experts trained."""
+    hand, grasps = get_hand("139"), small_grasps("139")
+    built = CubeRotation(hand, grasps, 2, seed=1, threads=1)
+    kp, kv = built.kp_built, built.kv_built
+    assert all(np.array_equal(m.actuator_gainprm[:, 0], kp) for m in built.sim.models)
+    assert np.array_equal(built.kp, np.tile(kp, (2, 1))) and np.array_equal(built.kv, np.tile(kv, (2, 1)))
+    soft = CubeRotation(hand, grasps, 2, TaskConfig(randomization=Randomization(p_gain=(0.5, 0.5), d_gain=(2.0, 2.0))),
+                        seed=1, threads=1)
+    for m in soft.sim.models:
+        np.testing.assert_allclose(m.actuator_gainprm[:, 0], 0.5 * kp)
+        np.testing.assert_allclose(m.actuator_biasprm[:, 1:3], np.stack([-0.5 * kp, -2.0 * kv], axis=1))
+    np.testing.assert_allclose(soft.kp, 0.5 * np.tile(kp, (2, 1)))
+    drawn = CubeRotation(hand, grasps, 4, TaskConfig(randomization=Randomization(p_gain=(0.9, 1.1))), seed=1, threads=1)
+    factors = drawn.kp / kp
+    assert np.all((factors >= 0.9) & (factors <= 1.1)) and len(np.unique(factors.round(6))) == factors.size
+    for i, m in enumerate(drawn.sim.models):
+        np.testing.assert_allclose(m.actuator_gainprm[:, 0], drawn.kp[i])
+    for env, pd_scale in ((built, None), (soft, [[0.5] * hand.dof, [2.0] * hand.dof])):
+        for i in range(2):  # the same cube, grasp and closing targets everywhere: only the gains differ
+            env.sim.set_cube(i, 1.0, 0.05, 1.0, np.zeros(3), pd_scale)
+        env.sim.state[:] = built.sim.state[0]
+        env.target[:] = built.target[0]
+        for _ in range(3):
+            env.step(np.ones((2, hand.dof)))
+    assert np.abs(soft.q - built.q).max() > 1e-3 and np.abs(built.q[0] - built.q[1]).max() < 1e-9
+    for env in (built, soft, drawn):
+        env.close()
+    with pytest.raises(ValueError, match="pd_scale must have shape"):
+        BatchSim(build_scene(hand, "fast").compile(), 1, hand.joint_names, 1).set_cube(0, 1.0, 0.05, 1.0, np.zeros(3),
+                                                                                      np.ones(3))
+
+
 def test_pushes_only_when_enabled(small_grasps):
     assert TaskConfig().randomization.pushes is False  # off unless a trainer asks (eval never does)
     for pushes in (False, True):
