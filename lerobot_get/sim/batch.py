@@ -1,9 +1,10 @@
 """Many copies of one scene, stepped together with ``mujoco.rollout`` (GIL-free, threaded).
 
 Each env steps an ``MjModel`` whose cube carries that env's size, mass, friction and centre of mass
-(domain randomisation), and where asked its own PD gains; the hand's shape is the same in all of them. Envs with the same cube share one model:
-a model is ~71 KB, so 256 private copies are 18 MB, 9x a core's 2 MB L2 cache, and stepping the
-training task's 80 pooled cubes shared instead measured 4-10% faster (docs/simulator.md).
+(domain randomisation), and where asked its own PD gains; the hand's shape is the same in all of them.
+Envs with the same cube (and gains) share one model: a model is ~71 KB, so 256 private copies are
+18 MB, 9x a core's 2 MB L2 cache, and stepping the training task's 80 pooled cubes shared instead
+measured 4-10% faster (docs/simulator.md).
 """
 
 from __future__ import annotations

@@ -276,7 +276,8 @@ class CubeRotation:
                 com = self.rng.uniform(-rand.com, rand.com, 3)
             pd_scale = None
             if rand.enabled and (rand.p_gain, rand.d_gain) != ((1.0, 1.0), (1.0, 1.0)):
-                pd_scale = np.stack([self.rng.uniform(*rand.p_gain, self.dof), self.rng.uniform(*rand.d_gain, self.dof)])
+                pd_scale = np.stack([self.rng.uniform(*rand.p_gain, self.dof),
+                                     self.rng.uniform(*rand.d_gain, self.dof)])
                 self.kp[i], self.kv[i] = self.kp_built * pd_scale[0], self.kv_built * pd_scale[1]
             self.sim.set_cube(i, scale, mass, friction, com, pd_scale)
             self.cube_scale[i], self.cube_mass[i], self.cube_friction[i] = scale, mass, friction

@@ -11,8 +11,15 @@ from lerobot_get.errors import ExpertError
 from lerobot_get.experts.farm import farm
 from lerobot_get.experts.policy import ExpertPolicy
 from lerobot_get.experts.train import ExpertConfig, train_expert
-from lerobot_get.experts.warm_start import (graph_distance, lineage, mapped_actor_state, nearest_expert, observation_slots, stubs,
-                                            training_hands)
+from lerobot_get.experts.warm_start import (
+    graph_distance,
+    lineage,
+    mapped_actor_state,
+    nearest_expert,
+    observation_slots,
+    stubs,
+    training_hands,
+)
 from lerobot_get.hands import get_hand
 from lerobot_get.paths import SHIPPED_EXPERTS
 
