@@ -55,11 +55,9 @@ def training_hands() -> set[str]:
     """The hands whose experts may shape a teacher: the train split less the validation hands.
 
     Returns:
-        Zero-padded ids.
+        Zero-padded ids (the ``paper`` split set's train hands, were every train hand to have an expert).
     """
-    train = split_ids("train")
-    held_out = set(split_set("paper", expert_hands=train)["validation"])
-    return {h for h in train if h not in held_out}
+    return set(split_set("paper", expert_hands=split_ids("train"))["train"])
 
 
 def lineage(hand_id: str, root: Path = SHIPPED_EXPERTS) -> list[str]:
@@ -110,11 +108,12 @@ def nearest_expert(hand: Hand, root: Path = SHIPPED_EXPERTS) -> tuple[Hand, Path
         ExpertError: no candidate under ``root``.
     """
     teacher, hand_stubs = hand_split(hand.id) in ("train", None), stubs(hand)
+    allowed = training_hands() if teacher else None
     candidates = []
     for manifest in sorted(Path(root).glob("*/manifest.json")):
         source_id = manifest.parent.name
         if (source_id == hand.id or not manifest.with_name("policy.pt").exists()
-                or (teacher and not all(h in training_hands() for h in lineage(source_id, root)))):
+                or (teacher and not set(lineage(source_id, root)) <= allowed)):
             continue
         source = get_hand(source_id)
         drops_per_min = json.loads(manifest.read_text())["score"]["drops_per_min"]

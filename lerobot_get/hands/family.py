@@ -58,9 +58,13 @@ def _random_extensions() -> dict[str, tuple[str, frozenset[str]]]:
 
 
 @functools.cache
+def _splits_file() -> dict:
+    return yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())
+
+
+@functools.cache
 def _splits() -> dict[str, tuple[str, ...]]:
-    raw = yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())
-    return {k: tuple(str(v) for v in raw[k]) for k in (*SPLITS, "validation")}
+    return {k: tuple(str(v) for v in _splits_file()[k]) for k in (*SPLITS, "validation")}
 
 
 @functools.cache
@@ -71,7 +75,7 @@ def more_graphs() -> tuple[str, ...]:
     Returns:
         Zero-padded ids, in the file's (drawing) order.
     """
-    ids = tuple(str(h) for h in yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())["more_graphs"])
+    ids = tuple(str(h) for h in _splits_file()["more_graphs"])
     named = [h for h in ids if hand_split(h) is not None or not 1 <= int(h) <= N_GRAPH_VARIANTS]
     if named:
         raise HandError(f"splits.yaml: more_graphs {named} are in a GET-Zero split or are no graph variant")
@@ -106,7 +110,7 @@ def split_ids(split: str) -> list[str]:
 
 @functools.cache
 def _split_set_rules() -> dict[str, dict[str, str]]:
-    raw = yaml.safe_load((HAND_CONFIGS / "splits.yaml").read_text())["split_sets"]
+    raw = _splits_file()["split_sets"]
     return {name: {split: str(rules[split]) for split in (*SPLITS, "validation")} for name, rules in raw.items()}
 
 
@@ -144,7 +148,7 @@ def split_set(name: str, expert_hands: Iterable[str] = ()) -> dict[str, list[str
         if rule in SPLITS:
             out[split] = list(_splits()[rule])
         elif rule in ("train with expert", "train and more_graphs with expert"):
-            pool = _splits()["train"] + (more_graphs() if rule.startswith("train and") else ())
+            pool = _splits()["train"] + (more_graphs() if rule == "train and more_graphs with expert" else ())
             out[split] = [h for h in pool if h in experts and h not in held_out]
         elif rule == "extensions of train":
             base_of = {ext: base for ext, (base, _) in _random_extensions().items() if base in _splits()["train"]}

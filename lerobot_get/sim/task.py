@@ -112,9 +112,9 @@ class CubeRotation:
         self.cube_pos_index, self.cube_quat_index = sim.cube_pos_index, sim.cube_quat_index
         self.cube_vel_index = sim.cube_vel_index
         actuators = [m.actuator(n).id for n in hand.joint_names]
-        self.kp = np.tile(m.actuator_gainprm[actuators, 0], (num_envs, 1))  # (envs, dof): per env where randomised
-        self.kv = np.tile(-m.actuator_biasprm[actuators, 2], (num_envs, 1))
-        self.kp_built, self.kv_built = self.kp[0].copy(), self.kv[0].copy()
+        self.kp_built, self.kv_built = m.actuator_gainprm[actuators, 0], -m.actuator_biasprm[actuators, 2]
+        # (envs, dof): each env's gains, its own where the randomisation draws them
+        self.kp, self.kv = np.tile(self.kp_built, (num_envs, 1)), np.tile(self.kv_built, (num_envs, 1))
         self.torque_limit = m.actuator_forcerange[actuators, 1]
         data = mujoco.MjData(m)
         mujoco.mj_forward(m, data)
@@ -262,6 +262,7 @@ class CubeRotation:
         """Start new episodes in ``envs`` (all by default) from grasp-cache states; returns the observation."""
         envs = np.arange(self.num_envs) if envs is None else np.asarray(envs, dtype=np.int64)
         rand = self.config.randomization
+        draw_pd = rand.enabled and (rand.p_gain, rand.d_gain) != ((1.0, 1.0), (1.0, 1.0))
         rows = []
         for i in envs:
             bucket = self.bucket[i]
@@ -275,7 +276,7 @@ class CubeRotation:
                 friction = self.rng.uniform(*rand.friction)
                 com = self.rng.uniform(-rand.com, rand.com, 3)
             pd_scale = None
-            if rand.enabled and (rand.p_gain, rand.d_gain) != ((1.0, 1.0), (1.0, 1.0)):
+            if draw_pd:
                 pd_scale = np.stack([self.rng.uniform(*rand.p_gain, self.dof),
                                      self.rng.uniform(*rand.d_gain, self.dof)])
                 self.kp[i], self.kv[i] = self.kp_built * pd_scale[0], self.kv_built * pd_scale[1]
