@@ -21,6 +21,7 @@ from lerobot_get.experts.warm_start import (
     training_hands,
 )
 from lerobot_get.hands import get_hand
+from lerobot_get.hands.family import hand_split
 from lerobot_get.paths import SHIPPED_EXPERTS
 
 HISTORY = 3
@@ -44,11 +45,15 @@ def _shipped(hand_id: str):
     return torch.jit.load(str(SHIPPED_EXPERTS / hand_id / "policy.pt"))
 
 
-def _experts(root, ids):
+def _experts(root, ids, warm_starts=None):
+    """Shipped experts linked under ``root``; ``warm_starts`` (hand -> source) rewrites a manifest's source."""
     for hand_id in ids:
         (root / hand_id).mkdir(parents=True)
-        for name in ("policy.pt", "manifest.json"):
-            (root / hand_id / name).symlink_to(SHIPPED_EXPERTS / hand_id / name)
+        (root / hand_id / "policy.pt").symlink_to(SHIPPED_EXPERTS / hand_id / "policy.pt")
+        manifest = json.loads((SHIPPED_EXPERTS / hand_id / "manifest.json").read_text())
+        if hand_id in (warm_starts or {}):
+            manifest["warm_start"] = {"hand": warm_starts[hand_id]}
+        (root / hand_id / "manifest.json").write_text(json.dumps(manifest))
     return root
 
 
@@ -105,14 +110,25 @@ def test_a_train_hand_never_starts_from_a_held_out_hands_expert(tmp_path):
 
 
 def test_a_hand_that_may_teach_skips_experts_descended_from_held_out_hands(tmp_path):
-    """123's expert was warm-started from 004's (a new_graph hand), 014's from 004's too and 014 is a validation
-    hand: a train hand or one in no split starts from neither, even where the graph is nearer."""
-    root = _experts(tmp_path, ["004", "014", "123", "120", "001"])
+    """An expert warm-started from 004's (a new_graph hand; 123's once was), 014's from 004's too and 014 is a
+    validation hand: a train hand or one in no split starts from neither, even where the graph is nearer."""
+    root = _experts(tmp_path, ["004", "014", "123", "120", "001"], warm_starts={"123": "004"})
     assert lineage("123", root) == ["123", "004"] and lineage("001", root) == ["001"]
     assert "014" not in training_hands() and "123" in training_hands() and "004" not in training_hands()
     assert nearest_expert(get_hand("121"), root)[0].id == "120"  # 123 (4 3 4 0) is no longer a source
     assert nearest_expert(get_hand("005"), root)[0].id == "001"  # 005 is in no split: it may teach too
     assert nearest_expert(get_hand("024"), root)[0].id in {"004", "014", "123"}  # a test hand may start anywhere
+
+
+def test_no_shipped_teacher_descends_from_a_held_out_hand():
+    """Every shipped expert that may teach the zero-shot student (a train hand that is not a validation hand, or
+    a hand in no split) has a warm-start lineage of training hands only, so no test or validation hand's gait
+    reaches a training set through a teacher."""
+    shipped = sorted(m.parent.name for m in SHIPPED_EXPERTS.glob("*/manifest.json"))
+    teachers = [h for h in shipped if h in training_hands() or hand_split(h) is None]
+    assert len(teachers) >= 36
+    outside = {h: lineage(h)[1:] for h in teachers if not set(lineage(h)[1:]) <= training_hands()}
+    assert outside == {}
 
 
 def test_mapping_onto_the_same_hand_is_the_source_policy():
