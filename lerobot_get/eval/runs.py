@@ -210,7 +210,9 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
         run = {"settings": settings, "train_s": 0.0, "finished": False}
     write_atomic(folder / "run.json", json.dumps(run, indent=1))
     start = time.perf_counter()
-    env = os.environ | {"HF_HUB_OFFLINE": "1"}
+    # torch in the child would start one thread per core; beside other jobs (one --threads 1 job per core) the
+    # oversubscribed threads spin against each other and a step took ~6x longer
+    env = os.environ | {"HF_HUB_OFFLINE": "1", "OMP_NUM_THREADS": str(config.threads)}
     with open(folder / "train.log", "a") as log:
         code = subprocess.run([sys.executable, "-m", "lerobot.scripts.lerobot_train", *args], stdout=log,
                               stderr=subprocess.STDOUT, env=env).returncode
