@@ -211,7 +211,7 @@ def train_run(config: ExperimentConfig, row: str, seed: int, folder: Path, hands
     write_atomic(folder / "run.json", json.dumps(run, indent=1))
     start = time.perf_counter()
     # torch in the child would start one thread per core; beside other jobs (one --threads 1 job per core) the
-    # oversubscribed threads spin against each other and a step took ~6x longer
+    # oversubscribed threads spin against each other: ~1 step/s instead of 9-10
     env = os.environ | {"HF_HUB_OFFLINE": "1", "OMP_NUM_THREADS": str(config.threads)}
     with open(folder / "train.log", "a") as log:
         code = subprocess.run([sys.executable, "-m", "lerobot.scripts.lerobot_train", *args], stdout=log,

@@ -125,9 +125,10 @@ def test_no_shipped_teacher_descends_from_a_held_out_hand():
     a hand in no split) has a warm-start lineage of training hands only, so no test or validation hand's gait
     reaches a training set through a teacher."""
     shipped = sorted(m.parent.name for m in SHIPPED_EXPERTS.glob("*/manifest.json"))
-    teachers = [h for h in shipped if h in training_hands() or hand_split(h) is None]
+    allowed = training_hands()
+    teachers = [h for h in shipped if h in allowed or hand_split(h) is None]
     assert len(teachers) >= 36
-    outside = {h: lineage(h)[1:] for h in teachers if not set(lineage(h)[1:]) <= training_hands()}
+    outside = {h: sources for h in teachers if not set(sources := lineage(h)[1:]) <= allowed}
     assert outside == {}
 
 
